@@ -1,0 +1,63 @@
+"""Poisson-Gaussian camera noise, as in the paper's robustness tables.
+
+For an image ``x`` scaled to [0, 1]: ``y = Poisson(lam * x) / lam + N(0, sigma^2)``, clipped to
+[0, 1] and quantised back to uint8. Smaller ``lam`` means fewer photons, so more shot noise.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from s2g_bench.errors import ConfigError
+
+
+@dataclass(frozen=True)
+class CameraNoise:
+    """Poisson-Gaussian noise parameters.
+
+    Attributes:
+        lam: Photon count at full intensity (Poisson rate), > 0.
+        sigma: Standard deviation of the additive Gaussian read noise, in [0, 1] image units.
+    """
+
+    lam: float
+    sigma: float
+
+    def __post_init__(self) -> None:
+        if not np.isfinite(self.lam) or self.lam <= 0:
+            raise ConfigError(f"camera noise lam must be a positive number, got {self.lam!r}")
+        if not np.isfinite(self.sigma) or not 0 <= self.sigma <= 1:
+            raise ConfigError(f"camera noise sigma must be in [0, 1], got {self.sigma!r}")
+
+    def apply(self, rgb: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+        """Returns a noisy copy of a (H, W, 3) uint8 image."""
+        x = rgb.astype(np.float64) / 255.0
+        y = rng.poisson(self.lam * x) / self.lam + rng.normal(0.0, self.sigma, x.shape)
+        return np.clip(np.rint(y * 255.0), 0, 255).astype(np.uint8)
+
+
+NOISE_PRESETS: dict[str, CameraNoise | None] = {
+    "none": None,
+    "mild": CameraNoise(lam=30.0, sigma=0.01),
+    "severe": CameraNoise(lam=10.0, sigma=0.02),
+}
+
+
+def resolve_camera_noise(spec: str | dict | CameraNoise | None) -> CameraNoise | None:
+    """Turns a preset name, ``{"lam": .., "sigma": ..}`` or None into a :class:`CameraNoise`."""
+    if spec is None or isinstance(spec, CameraNoise):
+        return spec
+    if isinstance(spec, str):
+        if spec not in NOISE_PRESETS:
+            raise ConfigError(
+                f"unknown camera noise preset {spec!r}; expected one of {sorted(NOISE_PRESETS)} "
+                "or a dict with 'lam' and 'sigma'"
+            )
+        return NOISE_PRESETS[spec]
+    if isinstance(spec, dict):
+        if set(spec) != {"lam", "sigma"}:
+            raise ConfigError(f"camera noise dict needs exactly 'lam' and 'sigma', got {spec}")
+        return CameraNoise(lam=float(spec["lam"]), sigma=float(spec["sigma"]))
+    raise ConfigError(f"camera noise must be a preset name, a dict or None, got {spec!r}")
