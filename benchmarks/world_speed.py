@@ -1,0 +1,60 @@
+"""Speed of the world on this machine: reset, one grasp attempt, physics real-time factor.
+
+    python benchmarks/world_speed.py --episodes 30
+
+Targets (issue 2): reset to first observation at 224x224 within 100 ms median; one grasp
+attempt (plan, physics, next observation) within 0.5 s median; physics at least 10x real time.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import gymnasium as gym
+import mujoco
+import numpy as np
+
+import s2g_bench  # noqa: F401
+from s2g_bench.bench.oracle import oracle_action
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--episodes", type=int, default=30)
+    parser.add_argument("--resolution", type=int, default=224)
+    parser.add_argument("--env", default="S2G-SingleObject-v0")
+    args = parser.parse_args()
+    env = gym.make(args.env, resolution=args.resolution)
+    env.reset(seed=10_000)  # warm-up: GL context, first compile
+    resets, attempts, sim_times, objects = [], [], [], []
+    for ep in range(args.episodes):
+        t0 = time.perf_counter()
+        _, info = env.reset(seed=ep)
+        resets.append(time.perf_counter() - t0)
+        objects.append(len(info["objects"]))
+        t0 = time.perf_counter()
+        _, _, _, _, info = env.step(oracle_action(info))
+        attempts.append(time.perf_counter() - t0)
+        sim_times.append(info["sim_time"])
+    world = env.unwrapped.world
+    steps = 2000
+    t0 = time.perf_counter()
+    mujoco.mj_step(world.model, world.data, nstep=steps)
+    wall = time.perf_counter() - t0
+    rtf = steps * world.model.opt.timestep / wall
+    ms = lambda xs: 1000 * np.median(xs)  # noqa: E731
+    print(f"env {args.env} at {args.resolution}x{args.resolution}, {args.episodes} episodes, "
+          f"{np.mean(objects):.1f} objects on average")
+    print(f"reset to first observation: median {ms(resets):.1f} ms, p95 "
+          f"{1000 * np.percentile(resets, 95):.1f} ms   (target <= 100 ms median)")
+    print(f"grasp attempt (plan + physics + next observation): median {ms(attempts):.1f} ms, "
+          f"p95 {1000 * np.percentile(attempts, 95):.1f} ms, {np.median(sim_times):.2f} s simulated"
+          f"   (target <= 500 ms median)")
+    print(f"physics: {steps / wall:.0f} steps/s = {rtf:.1f}x real time at "
+          f"{world.model.opt.timestep * 1000:.0f} ms steps   (target >= 10x)")
+    env.close()
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,80 @@
+"""The ``s2g-bench`` command line."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+
+def _cmd_oracle(args: argparse.Namespace) -> int:
+    from s2g_bench.bench.oracle import run_oracle
+
+    lines = []
+    for env_id in args.env:
+        for split in args.split:
+            report = run_oracle(env_id, args.episodes, args.seed, split, args.resolution)
+            lines.append(report.line())
+            print(lines[-1], flush=True)
+    return 0
+
+
+def _cmd_main(args: argparse.Namespace) -> int:
+    """The README's main job on the shipped defaults."""
+    from s2g_bench.bench.oracle import run_oracle
+
+    for env_id, split, n in (("S2G-SingleObject-v0", "seen", 20),
+                             ("S2G-SingleObject-v0", "unseen", 20),
+                             ("S2G-MultiObject-v0", "all", 10)):
+        print(run_oracle(env_id, n, 0, split).line(), flush=True)
+    return 0
+
+
+def _cmd_record(args: argparse.Namespace) -> int:
+    from s2g_bench.viz.record import record_oracle_episodes
+
+    paths = record_oracle_episodes(args.env, args.episodes, args.seed, args.out)
+    for path in paths:
+        print(path)
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="s2g-bench", description=__doc__)
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    p = sub.add_parser("main", help="run the main job on the shipped defaults")
+    p.set_defaults(func=_cmd_main)
+
+    p = sub.add_parser("oracle", help="success rates of the scripted ground-truth oracle")
+    p.add_argument("--env", nargs="+", default=["S2G-SingleObject-v0"])
+    p.add_argument("--split", nargs="+", default=["seen"], choices=["seen", "unseen", "all"])
+    p.add_argument("--episodes", type=int, default=200)
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--resolution", type=int, default=224)
+    p.set_defaults(func=_cmd_oracle)
+
+    p = sub.add_parser("record", help="write Rerun recordings of oracle episodes")
+    p.add_argument("--env", default="S2G-SingleObject-v0")
+    p.add_argument("--episodes", type=int, default=1)
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--out", default="recordings")
+    p.set_defaults(func=_cmd_record)
+
+    try:
+        from s2g_bench.speech.cli import add_subcommands
+    except ImportError:
+        pass
+    else:
+        add_subcommands(sub)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    import s2g_bench  # noqa: F401  (sets MUJOCO_GL and registers the envs)
+
+    return int(args.func(args) or 0)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,201 @@
+"""A thin Gymnasium base for the tabletop grasping envs, with named hooks.
+
+Subclasses choose the targets and the instruction (``_sample_task``) and how a step's outcome
+advances the episode (``_advance``); the base owns the world, rendering, camera noise, ground
+truth and grasp execution.
+"""
+
+from __future__ import annotations
+
+import string
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from s2g_bench.envs.config import EnvConfig, make_config
+from s2g_bench.sim import humanoid
+from s2g_bench.sim.grasp_exec import GraspExecutor, GraspOutcome
+from s2g_bench.sim.grasp_pose import grasp_from_rectangle, in_image, validate_action
+from s2g_bench.sim.ground_truth import GroundTruth, all_grasps
+from s2g_bench.sim.layout import Layout, Region, sample_layout
+from s2g_bench.sim.objects import categories
+from s2g_bench.sim.world import TabletopWorld
+
+INSTRUCTION_CHARSET = string.ascii_letters + string.digits + " ,.'-"
+MIN_VISIBLE_PIXELS = 40  # at 224x224; scaled with the image area
+_RESAMPLE_TRIES = 20
+
+
+class TabletopGraspEnv(gym.Env):
+    """Base of the S2G envs: a humanoid grasps objects named by a command.
+
+    See the subclasses' docstrings for the task, observation, action and success definitions.
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 10}
+
+    def __init__(self, render_mode: str | None = None, **kwargs: Any) -> None:
+        if render_mode not in (None, *self.metadata["render_modes"]):
+            raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
+        self.render_mode = render_mode
+        self.config: EnvConfig = make_config(**self._default_kwargs(), **kwargs)
+        cfg = self.config
+        self.world = TabletopWorld(cfg.width, cfg.height, cfg.settle_time)
+        self.executor = GraspExecutor(self.world, cfg.hold_time, cfg.lift_threshold)
+        self.categories = categories(cfg.object_split)
+        w, h = cfg.width, cfg.height
+        self.observation_space = spaces.Dict(
+            {
+                "rgb": spaces.Box(0, 255, (h, w, 3), np.uint8),
+                "depth": spaces.Box(0.0, np.inf, (h, w), np.float32),
+                "intrinsics": spaces.Box(-np.inf, np.inf, (3, 3), np.float32),
+                "instruction": spaces.Text(256, charset=INSTRUCTION_CHARSET),
+            }
+        )
+        self.action_space = spaces.Box(
+            low=np.array([0, 0, -np.pi / 2, 0, 0], np.float32),
+            high=np.array([w - 1, h - 1, np.pi / 2, w, h], np.float32),
+            dtype=np.float32,
+        )
+        self.targets: tuple[str, ...] = ()  # body names, in command order
+        self.target_parts: tuple[str, ...] = ()
+        self.instruction = ""
+        self.step_index = 0
+        self.results: list[dict[str, Any]] = []
+        self._noise_rng = np.random.default_rng(0)
+        self._ground_truth: list[GroundTruth] = []
+        self._obs_cache: tuple[np.ndarray, np.ndarray] | None = None
+
+    # --- hooks ------------------------------------------------------------------------------
+    def _default_kwargs(self) -> dict[str, Any]:
+        """Kwargs a subclass defaults differently from :func:`make_config`."""
+        return {}
+
+    def _num_targets(self, rng: np.random.Generator) -> int:
+        raise NotImplementedError
+
+    def _sample_task(self, layout: Layout, rng: np.random.Generator) -> None:
+        """Sets ``targets``, ``target_parts`` and ``instruction`` for a loaded layout."""
+        raise NotImplementedError
+
+    def _sample_scene(self, rng: np.random.Generator) -> Layout:
+        cfg = self.config
+        lo, hi = cfg.num_objects
+        count = int(rng.integers(max(lo, self._num_targets(rng)), hi + 1))
+        ws = humanoid.WORKSPACE
+        region = Region(tuple(ws.x), tuple(ws.y))
+        table = Region((ws.x[0] - 0.10, ws.x[1] + 0.10), (ws.y[0] - 0.10, ws.y[1] + 0.10))
+        return sample_layout(rng, self.categories, count, region, table, humanoid.TABLE_HEIGHT)
+
+    def evaluate(self, outcome: GraspOutcome) -> dict[str, Any]:
+        """Success flags of one attempt, under stable names."""
+        return {"success": outcome.success, "failure_reason": outcome.failure_reason}
+
+    # --- gymnasium API ----------------------------------------------------------------------
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        rng = self.np_random
+        self._noise_rng = np.random.default_rng(int(rng.integers(2**63)))
+        min_pixels = MIN_VISIBLE_PIXELS * self.config.width * self.config.height / 224**2
+        for _ in range(_RESAMPLE_TRIES):
+            layout = self._sample_scene(rng)
+            self.world.load(layout)
+            self._refresh_ground_truth()
+            if all(gt.pixels >= min_pixels for gt in self._ground_truth):
+                self._sample_task(layout, rng)
+                if all(self._gt_of(t).rects.shape[0] for t in self.targets):
+                    break
+        else:
+            raise RuntimeError("no scene with every object visible in 20 draws; check the camera")
+        self.step_index = 0
+        self.results = []
+        return self._get_obs(), self._get_info()
+
+    def step(self, action):
+        action = validate_action(action)
+        if self.step_index >= len(self.targets):
+            raise RuntimeError("step() called after the episode ended; call reset()")
+        target = self.targets[self.step_index]
+        outcome = self._attempt(action, target)
+        result = {"target": self._category(target), **self.evaluate(outcome),
+                  "grasped_object": ",".join(self._category(n) for n in outcome.held),
+                  "arm": outcome.arm}
+        self.results.append(result)
+        terminated = self._advance(outcome)
+        self.world.go_home()
+        self.world.step_for(0.1)
+        self._refresh_ground_truth()
+        info = self._get_info()
+        info.update(result)
+        info["sim_time"] = outcome.sim_time
+        info["outcome"] = outcome
+        return self._get_obs(), float(outcome.success), terminated, False, info
+
+    def _advance(self, outcome: GraspOutcome) -> bool:
+        """Moves the episode on after an attempt; returns whether it terminated."""
+        self.step_index += 1
+        return True
+
+    def render(self):
+        if self.render_mode == "rgb_array":
+            return self.world.render_overview()
+        return None
+
+    def close(self) -> None:
+        self.world.close()
+
+    # --- helpers ----------------------------------------------------------------------------
+    def _attempt(self, action: np.ndarray, target: str) -> GraspOutcome:
+        cfg = self.config
+        if not in_image(action, cfg.width, cfg.height):
+            return GraspOutcome(False, "outside_image")
+        _, depth = self._render()
+        grasp = grasp_from_rectangle(
+            action, depth, self.world.camera(), humanoid.TABLE_HEIGHT,
+            humanoid.GRIPPER_MAX_OPENING,
+        )
+        if grasp is None:
+            return GraspOutcome(False, "no_surface")
+        return self.executor.execute(grasp, target)
+
+    def _category(self, body_name: str) -> str:
+        return next(o.category for o in self.world.layout.objects if o.name == body_name)
+
+    def _gt_of(self, body_name: str) -> GroundTruth:
+        index = [o.name for o in self.world.layout.objects].index(body_name)
+        return self._ground_truth[index]
+
+    def _refresh_ground_truth(self) -> None:
+        self._obs_cache = None
+        mask = self.world.object_mask()
+        self._ground_truth = all_grasps(self.world, self.world.camera(), mask)
+
+    def _render(self) -> tuple[np.ndarray, np.ndarray]:
+        if self._obs_cache is None:
+            self._obs_cache = self.world.observe()
+        return self._obs_cache
+
+    def _get_obs(self) -> dict[str, Any]:
+        rgb, depth = self._render()
+        if self.config.camera_noise is not None:
+            rgb = self.config.camera_noise.apply(rgb, self._noise_rng)
+        return {
+            "rgb": rgb,
+            "depth": depth,
+            "intrinsics": self.world.camera().intrinsics,
+            "instruction": self.instruction,
+        }
+
+    def _get_info(self) -> dict[str, Any]:
+        i = min(self.step_index, len(self.targets) - 1)
+        target = self.targets[i]
+        gt = self._gt_of(target)
+        return {
+            "target": self._category(target),
+            "target_part": self.target_parts[i],
+            "target_grasps": gt.rects,
+            "target_grasp_parts": gt.parts,
+            "objects": [o.category for o in self.world.layout.objects],
+        }

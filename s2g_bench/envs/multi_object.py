@@ -1,0 +1,69 @@
+"""``S2G-MultiObject-v0``: grasp two or three named objects in the order a command gives."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from s2g_bench.envs.base import TabletopGraspEnv
+from s2g_bench.envs.instructions import sequence_instruction
+from s2g_bench.sim.grasp_exec import GraspOutcome
+from s2g_bench.sim.layout import Layout
+
+
+class MultiObjectEnv(TabletopGraspEnv):
+    """A humanoid grasps a sequence of objects ("grasp the bear then the bottle").
+
+    ## Task Description
+    As ``S2G-SingleObject-v0``, with 3-6 objects on the table and a command naming 2-3 of them
+    in order. Each step is one grasp attempt at the current target. A target that is held is
+    taken off the table (placed on the floor out of view) and the robot returns home before the
+    next observation.
+
+    ## Randomizations
+    Those of the single-object env, plus the number of targets (2 or 3) and their order.
+
+    ## Observation Space
+    As ``S2G-SingleObject-v0``; ``instruction`` names the whole sequence.
+
+    ## Action Space
+    As ``S2G-SingleObject-v0``: one rectangle for the current target.
+
+    ## Success Conditions
+    A step succeeds as in the single-object env for the current target. The episode terminates
+    at the first failed step or when every target is held in order; ``info["episode_success"]``
+    is True only then, and ``info["per_target"]`` lists each attempted target's result.
+    """
+
+    def _default_kwargs(self) -> dict:
+        return {"num_objects": (3, 6)}
+
+    def _num_targets(self, rng: np.random.Generator) -> int:
+        return 3
+
+    def _sample_task(self, layout: Layout, rng: np.random.Generator) -> None:
+        count = int(rng.integers(2, min(3, len(layout.objects)) + 1))
+        visible = [o for o in layout.objects if self._gt_of(o.name).rects.shape[0]]
+        pool = visible if len(visible) >= count else list(layout.objects)
+        order = rng.permutation(len(pool))[:count]
+        chosen = [pool[i] for i in order]
+        self.targets = tuple(o.name for o in chosen)
+        self.target_parts = tuple(o.instance.grasps[0].part for o in chosen)
+        self.instruction = sequence_instruction([o.category for o in chosen], rng)
+
+    def _advance(self, outcome: GraspOutcome) -> bool:
+        if outcome.success:
+            self.world.park(self.targets[self.step_index], self.step_index)
+        self.step_index += 1
+        return (not outcome.success) or self.step_index >= len(self.targets)
+
+    def _get_info(self) -> dict[str, Any]:
+        info = super()._get_info()
+        info["targets"] = [self._category(t) for t in self.targets]
+        info["target_index"] = min(self.step_index, len(self.targets) - 1)
+        info["per_target"] = list(self.results)
+        info["episode_success"] = len(self.results) == len(self.targets) and all(
+            r["success"] for r in self.results
+        )
+        return info
