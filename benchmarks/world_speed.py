@@ -44,15 +44,23 @@ def main() -> None:
     wall = time.perf_counter() - t0
     rtf = steps * world.model.opt.timestep / wall
     ms = lambda xs: 1000 * np.median(xs)  # noqa: E731
-    print(f"env {args.env} at {args.resolution}x{args.resolution}, {args.episodes} episodes, "
-          f"{np.mean(objects):.1f} objects on average")
-    print(f"reset to first observation: median {ms(resets):.1f} ms, p95 "
-          f"{1000 * np.percentile(resets, 95):.1f} ms   (target <= 100 ms median)")
-    print(f"grasp attempt (plan + physics + next observation): median {ms(attempts):.1f} ms, "
-          f"p95 {1000 * np.percentile(attempts, 95):.1f} ms, {np.median(sim_times):.2f} s simulated"
-          f"   (target <= 500 ms median)")
-    print(f"physics: {steps / wall:.0f} steps/s = {rtf:.1f}x real time at "
-          f"{world.model.opt.timestep * 1000:.0f} ms steps   (target >= 10x)")
+    print(
+        f"env {args.env} at {args.resolution}x{args.resolution}, {args.episodes} episodes, "
+        f"{np.mean(objects):.1f} objects on average"
+    )
+    print(
+        f"reset to first observation: median {ms(resets):.1f} ms, p95 "
+        f"{1000 * np.percentile(resets, 95):.1f} ms   (target <= 100 ms median)"
+    )
+    print(
+        f"grasp attempt (plan + physics + next observation): median {ms(attempts):.1f} ms, "
+        f"p95 {1000 * np.percentile(attempts, 95):.1f} ms, {np.median(sim_times):.2f} s simulated"
+        f"   (target <= 500 ms median)"
+    )
+    print(
+        f"physics: {steps / wall:.0f} steps/s = {rtf:.1f}x real time at "
+        f"{world.model.opt.timestep * 1000:.0f} ms steps   (target >= 10x)"
+    )
     env.close()
 
 

@@ -22,9 +22,11 @@ def _cmd_main(args: argparse.Namespace) -> int:
     """The README's main job on the shipped defaults."""
     from s2g_bench.bench.oracle import run_oracle
 
-    for env_id, split, n in (("S2G-SingleObject-v0", "seen", 20),
-                             ("S2G-SingleObject-v0", "unseen", 20),
-                             ("S2G-MultiObject-v0", "all", 10)):
+    for env_id, split, n in (
+        ("S2G-SingleObject-v0", "seen", 20),
+        ("S2G-SingleObject-v0", "unseen", 20),
+        ("S2G-MultiObject-v0", "all", 10),
+    ):
         print(run_oracle(env_id, n, 0, split).line(), flush=True)
     return 0
 

@@ -225,8 +225,13 @@ def test_grasp_annotations(category, instances):
             assert g.top_z >= g.center[2]
             # Room for the jaws beside the contacts and for the palm above the centre.
             perp = np.array([-g.axis[1], g.axis[0]])
-            jaws = [g.center[:2] + s * g.axis[:2] * (g.width / 2 + JAW_OFFSET) + q * perp * PAD_HALF_WIDTH
-                    for s in (-1, 1) for q in (-1, 0, 1)]  # fmt: skip
+            jaws = [
+                g.center[:2]
+                + s * g.axis[:2] * (g.width / 2 + JAW_OFFSET)
+                + q * perp * PAD_HALF_WIDTH
+                for s in (-1, 1)
+                for q in (-1, 0, 1)
+            ]
             assert _top(inst, jaws).max() <= g.center[2] - JAW_HEIGHT / 2 + 0.002
             assert _top(inst, [g.center[:2]]).max() <= g.center[2] + PALM_REACH
 
@@ -248,14 +253,24 @@ def test_validation_names_the_bad_value(instances):
 def _drop_scene(seed: int) -> tuple[mujoco.MjModel, list[str]]:
     spec = mujoco.MjSpec()
     spec.option.timestep = 0.002
-    spec.worldbody.add_geom(type=mujoco.mjtGeom.mjGEOM_PLANE, size=[5, 5, 0.1], contype=1,
-                            conaffinity=3, friction=[1.0, 0.005, 0.0001])  # fmt: skip
+    spec.worldbody.add_geom(
+        type=mujoco.mjtGeom.mjGEOM_PLANE,
+        size=[5, 5, 0.1],
+        contype=1,
+        conaffinity=3,
+        friction=[1.0, 0.005, 0.0001],
+    )
     rng = np.random.default_rng(seed)
     names = []
     for k, c in enumerate(ALL):
         inst = sample_instance(c, rng)
-        add_to_spec(spec, inst, f"{c}_{seed}", ((k % 8) * 0.35, (k // 8) * 0.35, 0.01),
-                    float(rng.uniform(-np.pi, np.pi)))  # fmt: skip
+        add_to_spec(
+            spec,
+            inst,
+            f"{c}_{seed}",
+            ((k % 8) * 0.35, (k // 8) * 0.35, 0.01),
+            float(rng.uniform(-np.pi, np.pi)),
+        )
         names.append(f"{c}_{seed}")
     return spec.compile(), names
 

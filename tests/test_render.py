@@ -30,8 +30,12 @@ def _spec(seed: int) -> mujoco.MjSpec:
         verts = rng.uniform(-0.05, 0.05, (12, 3)) + [0.15 * (i - 1), 0, 0.1]
         spec.add_mesh(name=f"m{i}", uservert=verts.ravel().tolist())
         body = spec.worldbody.add_body(name=f"b{i}")
-        body.add_geom(name=f"g{i}", type=mujoco.mjtGeom.mjGEOM_MESH, meshname=f"m{i}",
-                      rgba=[0.9, 0.1 * i, 0.2, 1])
+        body.add_geom(
+            name=f"g{i}",
+            type=mujoco.mjtGeom.mjGEOM_MESH,
+            meshname=f"m{i}",
+            rgba=[0.9, 0.1 * i, 0.2, 1],
+        )
     return spec
 
 

@@ -46,13 +46,19 @@ class OracleReport:
 
     def line(self) -> str:
         reasons = ", ".join(f"{k}: {v}" for k, v in self.reasons.most_common()) or "none"
-        return (f"{self.env_id} [{self.object_split}] oracle success {self.successes}/"
-                f"{self.episodes} = {self.rate:.3f} (failures: {reasons})")
+        return (
+            f"{self.env_id} [{self.object_split}] oracle success {self.successes}/"
+            f"{self.episodes} = {self.rate:.3f} (failures: {reasons})"
+        )
 
 
 def run_oracle(
-    env_id: str, episodes: int, seed: int = 0, object_split: str = "seen",
-    resolution: int = 224, progress: bool = True,
+    env_id: str,
+    episodes: int,
+    seed: int = 0,
+    object_split: str = "seen",
+    resolution: int = 224,
+    progress: bool = True,
 ) -> OracleReport:
     """Runs the oracle for ``episodes`` episodes seeded ``seed, seed+1, ...``."""
     env = gym.make(env_id, object_split=object_split, resolution=resolution)

@@ -25,6 +25,7 @@ from s2g_bench.sim.world import TabletopWorld
 
 INSTRUCTION_CHARSET = string.ascii_letters + string.digits + " ,.'-"
 MIN_VISIBLE_PIXELS = 40  # at 224x224; scaled with the image area
+MAX_DEPTH = 100.0  # metres; the far clipping plane of the scene is nearer
 _RESAMPLE_TRIES = 20
 
 
@@ -40,7 +41,7 @@ class TabletopGraspEnv(gym.Env):
         if render_mode not in (None, *self.metadata["render_modes"]):
             raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
         self.render_mode = render_mode
-        self.config: EnvConfig = make_config(**self._default_kwargs(), **kwargs)
+        self.config: EnvConfig = make_config(**{**self._default_kwargs(), **kwargs})
         cfg = self.config
         self.world = TabletopWorld(cfg.width, cfg.height, cfg.settle_time)
         self.executor = GraspExecutor(self.world, cfg.hold_time, cfg.lift_threshold)
@@ -49,8 +50,8 @@ class TabletopGraspEnv(gym.Env):
         self.observation_space = spaces.Dict(
             {
                 "rgb": spaces.Box(0, 255, (h, w, 3), np.uint8),
-                "depth": spaces.Box(0.0, np.inf, (h, w), np.float32),
-                "intrinsics": spaces.Box(-np.inf, np.inf, (3, 3), np.float32),
+                "depth": spaces.Box(0.0, MAX_DEPTH, (h, w), np.float32),
+                "intrinsics": spaces.Box(0.0, 1e5, (3, 3), np.float32),
                 "instruction": spaces.Text(256, charset=INSTRUCTION_CHARSET),
             }
         )
@@ -119,9 +120,12 @@ class TabletopGraspEnv(gym.Env):
             raise RuntimeError("step() called after the episode ended; call reset()")
         target = self.targets[self.step_index]
         outcome = self._attempt(action, target)
-        result = {"target": self._category(target), **self.evaluate(outcome),
-                  "grasped_object": ",".join(self._category(n) for n in outcome.held),
-                  "arm": outcome.arm}
+        result = {
+            "target": self._category(target),
+            **self.evaluate(outcome),
+            "grasped_object": ",".join(self._category(n) for n in outcome.held),
+            "arm": outcome.arm,
+        }
         self.results.append(result)
         terminated = self._advance(outcome)
         self.world.go_home()
@@ -153,7 +157,10 @@ class TabletopGraspEnv(gym.Env):
             return GraspOutcome(False, "outside_image")
         _, depth = self._render()
         grasp = grasp_from_rectangle(
-            action, depth, self.world.camera(), humanoid.TABLE_HEIGHT,
+            action,
+            depth,
+            self.world.camera(),
+            humanoid.TABLE_HEIGHT,
             humanoid.GRIPPER_MAX_OPENING,
         )
         if grasp is None:

@@ -36,8 +36,9 @@ class EnvConfig:
 
     def __post_init__(self) -> None:
         if not (16 <= self.width <= 1024 and 16 <= self.height <= 1024):
-            raise ConfigError(f"resolution must be 16-1024 pixels a side, got "
-                              f"{self.width}x{self.height}")
+            raise ConfigError(
+                f"resolution must be 16-1024 pixels a side, got {self.width}x{self.height}"
+            )
         if self.object_split not in OBJECT_SPLITS:
             raise ConfigError(
                 f"object_split must be one of {OBJECT_SPLITS}, got {self.object_split!r}"
@@ -75,8 +76,13 @@ def make_config(
         count = (int(num_objects[0]), int(num_objects[1]))
     else:
         raise ConfigError(f"num_objects must be an int or [min, max], got {num_objects!r}")
-    known = set(EnvConfig.__dataclass_fields__) - {"width", "height", "camera_noise",
-                                                   "object_split", "num_objects"}
+    known = set(EnvConfig.__dataclass_fields__) - {
+        "width",
+        "height",
+        "camera_noise",
+        "object_split",
+        "num_objects",
+    }
     unknown = set(overrides) - known
     if unknown:
         raise ConfigError(f"unknown env option(s) {sorted(unknown)}; known: {sorted(known)}")

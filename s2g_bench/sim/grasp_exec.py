@@ -107,7 +107,7 @@ class GraspExecutor:
                 results = self.ik.solve_path(arm, [(p, rot) for p in points])
                 if all(r.converged for r in results):
                     qs = [self.ik.arm_vector(r) for r in results]
-                    travel = float(sum(np.abs(b - a).sum() for a, b in zip(qs, qs[1:])))
+                    travel = float(np.abs(np.diff(np.array(qs), axis=0)).sum())
                     if best is None or travel < best[0]:
                         best = (travel, arm, qs)
             if best is not None:
@@ -131,12 +131,17 @@ class GraspExecutor:
             Phase("hold", self.hold_time, [], 0.0),
         ]
         outcome = GraspOutcome(False, "", arm=arm)
-        outcome.waypoints = np.array([grasp.position + PREGRASP_HEIGHT * np.array([0, 0, 1]),
-                                      grasp.position,
-                                      grasp.position + LIFT_HEIGHT * np.array([0, 0, 1])])
+        outcome.waypoints = np.array(
+            [
+                grasp.position + PREGRASP_HEIGHT * np.array([0, 0, 1]),
+                grasp.position,
+                grasp.position + LIFT_HEIGHT * np.array([0, 0, 1]),
+            ]
+        )
         peak_target = self._track(arm, phases, target, outcome)
         held = tuple(
-            name for name in self.world.object_bodies
+            name
+            for name in self.world.object_bodies
             if self.world.lift_height(name) >= self.lift_threshold
             and self.world.touching_hand(name, arm)
         )

@@ -64,7 +64,10 @@ def in_image(action: np.ndarray, width: int, height: int) -> bool:
 
 
 def grasp_from_rectangle(
-    action: np.ndarray, depth: np.ndarray, camera: PinholeCamera, table_height: float,
+    action: np.ndarray,
+    depth: np.ndarray,
+    camera: PinholeCamera,
+    table_height: float,
     max_opening: float,
 ) -> GraspPose | None:
     """Turns a rectangle into a grasp pose, or None where the image shows no surface there.

@@ -123,8 +123,12 @@ def sample_layout(
                 xy = np.array([rng.uniform(*region.x), rng.uniform(*region.y)])
                 yaw = float(rng.uniform(-np.pi, np.pi))
                 box = _box_corners(lo, hi, xy, yaw)
-                inside = (box[:, 0].min() > table.x[0] and box[:, 0].max() < table.x[1]
-                          and box[:, 1].min() > table.y[0] and box[:, 1].max() < table.y[1])
+                inside = (
+                    box[:, 0].min() > table.x[0]
+                    and box[:, 0].max() < table.x[1]
+                    and box[:, 1].min() > table.y[0]
+                    and box[:, 1].max() < table.y[1]
+                )
                 if inside and not any(_overlap(box, other) for other in boxes):
                     break
             else:

@@ -40,8 +40,12 @@ def corners(rects: np.ndarray) -> np.ndarray:
     across *= (rects[:, 4] / np.maximum(rects[:, 3], 1e-9))[:, None]
     centre = rects[:, :2]
     out = np.stack(
-        [centre - along - across, centre + along - across, centre + along + across,
-         centre - along + across],
+        [
+            centre - along - across,
+            centre + along - across,
+            centre + along + across,
+            centre - along + across,
+        ],
         axis=1,
     )
     return out[0] if single else out

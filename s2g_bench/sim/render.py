@@ -8,38 +8,54 @@ is rebuilt only when the new model has more meshes than it has room for or other
 
 from __future__ import annotations
 
+import atexit
 import os
+import weakref
 
 import mujoco
 import numpy as np
 
 from s2g_bench.errors import ConfigError, RenderBackendError
 
-_BACKENDS = ("egl", "osmesa", "glfw")
+_BACKENDS = ("egl", "osmesa")
+_LIVE: weakref.WeakSet = weakref.WeakSet()
+
+
+@atexit.register
+def _close_all() -> None:
+    """Frees GL contexts before interpreter teardown, when the GL bindings still work."""
+    for renderer in list(_LIVE):
+        renderer.close()
 
 
 def _make_gl_context(width: int, height: int):
-    """Creates an offscreen GL context for the backend ``MUJOCO_GL`` names."""
-    backend = os.environ.get("MUJOCO_GL", "")
+    """Creates an offscreen GL context for the backend ``MUJOCO_GL`` names (egl by default).
+
+    The backend class is imported here rather than through ``mujoco.gl_context``, which reads
+    ``MUJOCO_GL`` once at ``import mujoco`` and so misses a value set after that import.
+    """
+    backend = os.environ.get("MUJOCO_GL", "") or "egl"
     if backend not in _BACKENDS:
         raise RenderBackendError(
-            f"MUJOCO_GL={backend!r}: set MUJOCO_GL to 'egl' (Mesa/NVIDIA EGL) or 'osmesa' "
-            "(Debian libosmesa6) before importing mujoco; `import s2g_bench` defaults it to egl."
+            f"MUJOCO_GL={backend!r} cannot render offscreen here: set MUJOCO_GL=egl (Mesa or "
+            "NVIDIA EGL) or MUJOCO_GL=osmesa (Debian libosmesa6)"
         )
+    hint = {
+        "egl": "apt-get install libegl1 libegl-mesa0 libgl1-mesa-dri",
+        "osmesa": "apt-get install libosmesa6",
+    }[backend]
     try:
-        from mujoco import gl_context
-
-        if gl_context.GLContext is None:
-            raise RuntimeError("mujoco found no GL context class")
-        ctx = gl_context.GLContext(width, height)
+        if backend == "egl":
+            from mujoco.egl import GLContext
+        else:
+            from mujoco.osmesa import GLContext
+        ctx = GLContext(width, height)
         ctx.make_current()
     except Exception as exc:  # The backends raise a zoo of types (ImportError, EGLError...).
-        hint = "apt-get install libegl1 libgl1-mesa-dri" if backend == "egl" else (
-            "apt-get install libosmesa6"
-        )
+        other = "osmesa" if backend == "egl" else "egl"
         raise RenderBackendError(
-            f"could not start an offscreen OpenGL context with MUJOCO_GL={backend}: {exc}. "
-            f"Install the backend ({hint}) or try MUJOCO_GL=osmesa / egl."
+            f"could not start an offscreen OpenGL context with MUJOCO_GL={backend}: {exc!r}. "
+            f"Install the backend ({hint}) or try MUJOCO_GL={other}."
         ) from exc
     return ctx
 
@@ -71,6 +87,7 @@ class OffscreenRenderer:
         self._option = mujoco.MjvOption()
         self._camera = mujoco.MjvCamera()
         self._rect = mujoco.MjrRect(0, 0, self.width, self.height)
+        _LIVE.add(self)
 
     def set_model(self, model: mujoco.MjModel, spec: mujoco.MjSpec | None = None) -> None:
         """Points the renderer at a (newly compiled) model, re-uploading its meshes.
@@ -116,8 +133,13 @@ class OffscreenRenderer:
         self._camera.type = mujoco.mjtCamera.mjCAMERA_FIXED
         self._camera.fixedcamid = cam_id
         mujoco.mjv_updateScene(
-            self._model, data, self._option, None, self._camera,
-            mujoco.mjtCatBit.mjCAT_ALL, self._scene,
+            self._model,
+            data,
+            self._option,
+            None,
+            self._camera,
+            mujoco.mjtCatBit.mjCAT_ALL,
+            self._scene,
         )
         self._scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = False
         self._scene.flags[mujoco.mjtRndFlag.mjRND_SEGMENT] = segmentation

@@ -83,15 +83,25 @@ class RerunRecorder(gym.Wrapper):
                 rec.set_time("sim_time", duration=obs_before_t + t)
                 self._log_bodies(base, qpos)
             if outcome.waypoints is not None:
-                rec.log("world/grasp/waypoints", rr.Points3D(outcome.waypoints, radii=0.008,
-                                                            colors=[255, 200, 0]))
+                rec.log(
+                    "world/grasp/waypoints",
+                    rr.Points3D(outcome.waypoints, radii=0.008, colors=[255, 200, 0]),
+                )
             self._sim_time = obs_before_t + outcome.sim_time
         rec.set_time("sim_time", duration=self._sim_time)
-        rec.log("camera/grasp/executed",
-                rr.LineStrips2D(_rect_strips(np.asarray(action)), colors=[255, 60, 60],
-                                radii=1.0, labels=[info["target"]]))
-        text = (f"target: {info['target']}\nsuccess: {info['success']}\n"
-                f"failure: {info['failure_reason'] or '-'}\ngrasped: {info['grasped_object']}")
+        rec.log(
+            "camera/grasp/executed",
+            rr.LineStrips2D(
+                _rect_strips(np.asarray(action)),
+                colors=[255, 60, 60],
+                radii=1.0,
+                labels=[info["target"]],
+            ),
+        )
+        text = (
+            f"target: {info['target']}\nsuccess: {info['success']}\n"
+            f"failure: {info['failure_reason'] or '-'}\ngrasped: {info['grasped_object']}"
+        )
         rec.log("outcome", rr.TextDocument(text))
         self._step += 1
         self._log_frame(obs, info, base.world.data.qpos)
@@ -114,9 +124,15 @@ class RerunRecorder(gym.Wrapper):
         rr, rec = self.rr, self._rec
         rec.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
         for mesh in body_meshes(base.world.model):
-            rec.log(f"world/{mesh.name}", rr.Mesh3D(vertex_positions=mesh.vertices,
-                                                    triangle_indices=mesh.faces,
-                                                    vertex_colors=mesh.colors), static=True)
+            rec.log(
+                f"world/{mesh.name}",
+                rr.Mesh3D(
+                    vertex_positions=mesh.vertices,
+                    triangle_indices=mesh.faces,
+                    vertex_colors=mesh.colors,
+                ),
+                static=True,
+            )
 
     def _log_bodies(self, base, qpos: np.ndarray) -> None:
         model, scratch = base.world.model, self._scratch
@@ -124,8 +140,12 @@ class RerunRecorder(gym.Wrapper):
         mujoco.mj_kinematics(model, scratch)
         for body in range(1, model.nbody):
             name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, body) or f"body{body}"
-            self._rec.log(f"world/{name}", self.rr.Transform3D(
-                translation=scratch.xpos[body], mat3x3=scratch.xmat[body].reshape(3, 3)))
+            self._rec.log(
+                f"world/{name}",
+                self.rr.Transform3D(
+                    translation=scratch.xpos[body], mat3x3=scratch.xmat[body].reshape(3, 3)
+                ),
+            )
 
     def _log_frame(self, obs: dict, info: dict, qpos: np.ndarray) -> None:
         rr, rec = self.rr, self._rec
@@ -134,12 +154,20 @@ class RerunRecorder(gym.Wrapper):
         rec.set_time("sim_time", duration=self._sim_time)
         rec.log("camera/rgb", rr.Image(obs["rgb"]))
         rec.log("camera/depth", rr.DepthImage(obs["depth"], meter=1.0))
-        rec.log("camera/grasp/ground_truth",
-                rr.LineStrips2D(_rect_strips(info["target_grasps"]), colors=[60, 220, 60],
-                                radii=0.6))
+        rec.log(
+            "camera/grasp/ground_truth",
+            rr.LineStrips2D(_rect_strips(info["target_grasps"]), colors=[60, 220, 60], radii=0.6),
+        )
         rec.log("command", rr.TextDocument(str(obs["instruction"])))
         if base.targets:
-            rec.log("metrics/target_lift",
-                    rr.Scalars([base.world.lift_height(base.targets[min(
-                        base.step_index, len(base.targets) - 1)])]))
+            rec.log(
+                "metrics/target_lift",
+                rr.Scalars(
+                    [
+                        base.world.lift_height(
+                            base.targets[min(base.step_index, len(base.targets) - 1)]
+                        )
+                    ]
+                ),
+            )
         self._log_bodies(base, qpos)

@@ -46,8 +46,9 @@ def _geom_mesh(model: mujoco.MjModel, g: int) -> trimesh.Trimesh | None:
         m = model.geom_dataid[g]
         v0, nv = model.mesh_vertadr[m], model.mesh_vertnum[m]
         f0, nf = model.mesh_faceadr[m], model.mesh_facenum[m]
-        return trimesh.Trimesh(model.mesh_vert[v0 : v0 + nv], model.mesh_face[f0 : f0 + nf],
-                               process=False)
+        return trimesh.Trimesh(
+            model.mesh_vert[v0 : v0 + nv], model.mesh_face[f0 : f0 + nf], process=False
+        )
     return None  # planes and height fields are not drawn
 
 
@@ -77,12 +78,15 @@ def body_meshes(model: mujoco.MjModel) -> list[BodyMesh]:
     for body, items in per_body.items():
         offsets = np.cumsum([0] + [len(m.vertices) for m, _ in items[:-1]])
         name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, body) or f"body{body}"
-        out.append(BodyMesh(
-            body_id=body,
-            name=name,
-            vertices=np.concatenate([m.vertices for m, _ in items]).astype(np.float32),
-            faces=np.concatenate([m.faces + o for (m, _), o in zip(items, offsets, strict=True)]
-                                 ).astype(np.uint32),
-            colors=np.concatenate([np.tile(c, (len(m.vertices), 1)) for m, c in items]),
-        ))
+        out.append(
+            BodyMesh(
+                body_id=body,
+                name=name,
+                vertices=np.concatenate([m.vertices for m, _ in items]).astype(np.float32),
+                faces=np.concatenate(
+                    [m.faces + o for (m, _), o in zip(items, offsets, strict=True)]
+                ).astype(np.uint32),
+                colors=np.concatenate([np.tile(c, (len(m.vertices), 1)) for m, c in items]),
+            )
+        )
     return out

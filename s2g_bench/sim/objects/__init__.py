@@ -10,7 +10,7 @@ Typical use::
 Category metadata and the seen/unseen split live in ``assets/objects/categories.json``.
 """
 
-from s2g_bench.sim.objects.builder import MATERIALS, Builder
+from s2g_bench.sim.objects.builder import Builder
 from s2g_bench.sim.objects.instance import GraspAnnotation, ObjectInstance, Part
 from s2g_bench.sim.objects.library import (
     CategoryInfo,
@@ -20,6 +20,7 @@ from s2g_bench.sim.objects.library import (
     load_categories,
     sample_instance,
 )
+from s2g_bench.sim.objects.materials import MATERIALS
 from s2g_bench.sim.objects.mjspec import add_to_spec
 from s2g_bench.sim.objects.primitives import ConvexPiece
 

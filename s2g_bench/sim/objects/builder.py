@@ -22,6 +22,7 @@ import numpy as np
 
 from s2g_bench.errors import ConfigError
 from s2g_bench.sim.objects.instance import GraspAnnotation, ObjectInstance, Part
+from s2g_bench.sim.objects.materials import MATERIALS, PALETTES
 from s2g_bench.sim.objects.primitives import ConvexPiece
 
 WIDTH_RANGE = (0.008, 0.070)  # metres, part extent the jaws close on (max opening 0.09)
@@ -32,76 +33,6 @@ PAD_HALF_WIDTH = 0.009  # metres, half the pads' width across the closing axis
 PALM_REACH = 0.060  # metres, deepest closing point below the tallest thing between the jaws
 DEFAULT_DEPTH = 0.012  # metres, closing height below a part's top
 _MERGE_TOL = 1e-4  # metres: pieces closer than this along a line count as touching
-
-# name: (density kg/m^3, sliding friction)
-MATERIALS: dict[str, tuple[float, float]] = {
-    "metal": (7800.0, 0.75),
-    "ceramic": (2400.0, 0.80),
-    "glass": (2500.0, 0.75),
-    "wood": (700.0, 0.95),
-    "plastic": (1100.0, 0.90),
-    "rubber": (1200.0, 1.20),
-    "plush": (150.0, 1.20),
-    "foam": (60.0, 1.20),
-    "fruit": (950.0, 0.90),
-    "wax": (900.0, 0.80),
-    "paper": (800.0, 0.95),
-    "cardboard": (300.0, 0.95),
-    "soil": (1300.0, 1.00),
-    "soap": (1100.0, 0.75),
-    "leaf": (600.0, 1.00),
-    "bristle": (400.0, 1.00),
-}
-
-_C = {  # base colours, RGB in [0, 1]
-    "white": (0.94, 0.94, 0.92), "cream": (0.93, 0.88, 0.74), "black": (0.12, 0.12, 0.13),
-    "grey": (0.5, 0.5, 0.52), "red": (0.78, 0.14, 0.13), "blue": (0.16, 0.32, 0.72),
-    "navy": (0.14, 0.18, 0.42), "green": (0.18, 0.58, 0.26), "teal": (0.1, 0.5, 0.52),
-    "yellow": (0.95, 0.8, 0.16), "orange": (0.95, 0.48, 0.1), "purple": (0.48, 0.24, 0.62),
-    "pink": (0.92, 0.58, 0.66), "sage": (0.56, 0.66, 0.5), "brown": (0.45, 0.29, 0.16),
-}  # fmt: skip
-PALETTES: dict[str, list[tuple[float, float, float]]] = {
-    "ceramic": [_C[k] for k in ("white", "cream", "navy", "red", "teal", "black", "yellow",
-                                "sage", "pink")],
-    "plastic": [_C[k] for k in ("red", "blue", "green", "yellow", "orange", "black", "white",
-                                "purple", "teal", "grey")],
-    "dark": [_C["black"], (0.22, 0.22, 0.24), (0.35, 0.36, 0.38), (0.75, 0.76, 0.78),
-             _C["white"], _C["navy"]],
-    "metal": [(0.72, 0.72, 0.74), (0.58, 0.59, 0.61), (0.83, 0.84, 0.86), (0.47, 0.48, 0.5)],
-    "dark_metal": [(0.17, 0.17, 0.18), (0.26, 0.26, 0.28), (0.33, 0.32, 0.3)],
-    "wood": [(0.55, 0.37, 0.2), (0.7, 0.5, 0.3), (0.4, 0.26, 0.14), (0.8, 0.66, 0.46)],
-    "glass": [(0.78, 0.88, 0.88), (0.3, 0.55, 0.35), (0.55, 0.35, 0.12), (0.68, 0.82, 0.94)],
-    "grip": [_C[k] for k in ("black", "red", "blue", "orange", "yellow", "green", "grey")],
-    "screen": [(0.04, 0.05, 0.08), (0.08, 0.1, 0.16)],
-    "plush": [(0.55, 0.38, 0.22), (0.8, 0.65, 0.45), (0.92, 0.9, 0.86), (0.6, 0.6, 0.62),
-              (0.9, 0.7, 0.75), (0.35, 0.25, 0.2)],
-    "wax": [(0.96, 0.95, 0.9), (0.93, 0.88, 0.76), (0.8, 0.15, 0.15), (0.72, 0.62, 0.85),
-            (0.6, 0.8, 0.7)],
-    "cover": [_C[k] for k in ("red", "navy", "green", "black", "yellow", "teal", "purple",
-                              "orange", "brown")],
-    "white_plastic": [(0.95, 0.95, 0.95), (0.85, 0.86, 0.88)],
-    "pages": [(0.96, 0.95, 0.9), (0.93, 0.9, 0.8)],
-    "cardboard": [(0.7, 0.55, 0.35), (0.8, 0.68, 0.5), (0.92, 0.92, 0.9)],
-    "sponge": [(0.98, 0.85, 0.3), (0.35, 0.6, 0.9), (0.95, 0.6, 0.7), (0.9, 0.9, 0.4)],
-    "scrub": [(0.15, 0.5, 0.25), (0.1, 0.35, 0.2)],
-    "terracotta": [(0.72, 0.38, 0.22), (0.62, 0.32, 0.2), (0.85, 0.5, 0.32), _C["white"],
-                   (0.3, 0.3, 0.32)],
-    "soil": [(0.25, 0.17, 0.1), (0.32, 0.22, 0.14)],
-    "leaf": [(0.2, 0.5, 0.2), (0.3, 0.6, 0.25), (0.15, 0.4, 0.22), (0.45, 0.62, 0.35)],
-    "stem": [(0.4, 0.3, 0.15), (0.3, 0.45, 0.15)],
-    "banana": [(0.95, 0.84, 0.22), (0.88, 0.84, 0.25), (0.92, 0.78, 0.2)],
-    "apple": [(0.78, 0.1, 0.12), (0.6, 0.08, 0.1), (0.55, 0.78, 0.25), (0.9, 0.8, 0.3)],
-    "orange": [(0.97, 0.55, 0.1), (0.95, 0.62, 0.15)],
-    "lemon": [(0.98, 0.88, 0.2), (0.92, 0.9, 0.3)],
-    "pear": [(0.7, 0.8, 0.3), (0.85, 0.78, 0.3), (0.6, 0.45, 0.2)],
-    "pepper": [(0.85, 0.1, 0.08), (0.98, 0.8, 0.1), (0.2, 0.55, 0.15), (0.96, 0.5, 0.08)],
-    "carrot": [(0.95, 0.5, 0.1), (0.9, 0.42, 0.08)],
-    "cucumber": [(0.15, 0.4, 0.15), (0.22, 0.48, 0.2)],
-    "eggplant": [(0.3, 0.12, 0.35), (0.22, 0.08, 0.25)],
-    "tomato": [(0.88, 0.15, 0.1), (0.95, 0.3, 0.12)],
-    "bristle": [_C["white"], (0.3, 0.6, 0.95), (0.95, 0.95, 0.6), (0.2, 0.2, 0.2)],
-    "soap": [(0.98, 0.95, 0.88), (0.95, 0.75, 0.8), (0.7, 0.85, 0.95), (0.85, 0.95, 0.7)],
-}  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -213,7 +144,7 @@ class Builder:
                     MATERIALS[material][1],
                     float(piece_mass[start : start + k].sum()),
                     material,
-                )  # fmt: skip
+                )
             )
             start += k
         verts = np.concatenate([pc.vertices for pc in pieces])
@@ -230,16 +161,20 @@ class Builder:
 # ---------------------------------------------------------------------------------- geometry
 
 
-def line_intervals(
-    pieces: list[ConvexPiece], points: np.ndarray, dirs: np.ndarray
-) -> tuple[np.ndarray, np.ndarray]:
-    """Parameter intervals [lo, hi] where lines ``points + t * dirs`` cross each piece.
-
-    Returns two (L, P) arrays; lo > hi where a line misses a piece.
-    """
-    normals = np.concatenate([pc.planes[0] for pc in pieces])  # (M, 3)
-    offsets = np.concatenate([pc.planes[1] for pc in pieces])  # (M,)
+def plane_stack(pieces: list[ConvexPiece]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """All pieces' face planes stacked: normals (M, 3), offsets (M,), each piece's first row."""
+    normals = np.concatenate([pc.planes[0] for pc in pieces])
+    offsets = np.concatenate([pc.planes[1] for pc in pieces])
     starts = np.cumsum([0] + [len(pc.faces) for pc in pieces[:-1]])
+    return normals, offsets, starts
+
+
+def line_intervals(
+    stack: tuple[np.ndarray, np.ndarray, np.ndarray], points: np.ndarray, dirs: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Parameter intervals [lo, hi] where lines ``points + t * dirs`` cross each piece of a
+    :func:`plane_stack`. Returns two (L, P) arrays; lo > hi where a line misses a piece."""
+    normals, offsets, starts = stack
     nd = dirs @ normals.T  # (L, M)
     num = offsets[None, :] - points @ normals.T
     par = np.abs(nd) <= 1e-12
@@ -276,11 +211,6 @@ def closing_span(runs: list[list[float]]) -> tuple[float, float, bool] | None:
     return left[-1][0], right[0][1], False
 
 
-def _top(lo: np.ndarray, hi: np.ndarray, mask: np.ndarray | None = None) -> float:
-    runs = merged(lo, hi, mask)
-    return runs[-1][1] if runs else -np.inf
-
-
 def _measure(
     cands: list[_Candidate],
     pieces: list[ConvexPiece],
@@ -291,11 +221,12 @@ def _measure(
     if not cands:
         return []
     up = np.array([0.0, 0.0, 1.0])
+    stack = plane_stack(pieces)
     xy = np.array([[c.x + shift[0], c.y + shift[1]] for c in cands])
     part_mask = [owner == names.index(c.part) for c in cands]
     # 1. closing height: given, or ``depth`` below the part's top at (x, y).
     pts = np.column_stack([xy, np.zeros(len(cands))])
-    vlo, vhi = line_intervals(pieces, pts, np.tile(up, (len(cands), 1)))
+    vlo, vhi = line_intervals(stack, pts, np.tile(up, (len(cands), 1)))
     cz = np.full(len(cands), np.nan)
     for i, c in enumerate(cands):
         if c.z is not None:
@@ -311,7 +242,7 @@ def _measure(
     # 2. the span the jaws close on, along each closing axis.
     axes = np.array([[np.cos(cands[i].angle), np.sin(cands[i].angle), 0.0] for i in ok])
     centers = np.column_stack([xy[ok], cz[ok]])
-    hlo, hhi = line_intervals(pieces, centers, axes)
+    hlo, hhi = line_intervals(stack, centers, axes)
     spans = []
     for j, i in enumerate(ok):
         span = closing_span(merged(hlo[j], hhi[j]))
@@ -328,8 +259,11 @@ def _measure(
         c = centers[j] + axes[j] * (a + b) / 2.0
         w, ax = b - a, axes[j]
         perp = np.array([-ax[1], ax[0], 0.0])
-        jaw = [c + s * ax * (w / 2 + JAW_OFFSET) + q * perp * PAD_HALF_WIDTH
-               for s in (-1, 1) for q in (-1, 0, 1)]  # fmt: skip
+        jaw = [
+            c + s * ax * (w / 2 + JAW_OFFSET) + q * perp * PAD_HALF_WIDTH
+            for s in (-1, 1)
+            for q in (-1, 0, 1)
+        ]
         inside = [c, c - ax * (w / 2 - 0.002), c + ax * (w / 2 - 0.002)]
         probes += inside + jaw
         index.append((j, c, w))
@@ -337,15 +271,16 @@ def _measure(
         return []
     P = np.array(probes)
     P[:, 2] = 0.0
-    plo, phi = line_intervals(pieces, P, np.tile(up, (len(P), 1)))
+    plo, phi = line_intervals(stack, P, np.tile(up, (len(P), 1)))
+    inside_piece = phi > plo + 1e-9  # (9K, P)
+    obj_top = np.where(inside_piece, phi, -np.inf).max(axis=1).reshape(-1, 9)
+    masks = np.repeat(np.stack([part_mask[ok[j]] for j, _, _ in index]), 9, axis=0)
+    part_top = np.where(inside_piece & masks, phi, -np.inf).max(axis=1).reshape(-1, 9)
     out = []
     for k, (j, c, w) in enumerate(index):
-        i, rows = ok[j], range(9 * k, 9 * k + 9)
-        solid = spans[j][2]
-        tops = [_top(plo[r], phi[r], part_mask[i]) for r in rows[:3]]
-        top_z = tops[0] if solid else max(tops[1], tops[2])
-        jaw_top = max(_top(plo[r], phi[r]) for r in rows[3:])
-        palm_top = max(_top(plo[r], phi[r]) for r in rows[:3])
+        i = ok[j]
+        top_z = float(part_top[k, 0] if spans[j][2] else part_top[k, 1:3].max())
+        jaw_top, palm_top = obj_top[k, 3:].max(), obj_top[k, :3].max()
         feasible = (
             WIDTH_RANGE[0] <= w <= WIDTH_RANGE[1]
             and top_z >= max(MIN_TOP_Z, c[2])

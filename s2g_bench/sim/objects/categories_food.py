@@ -35,8 +35,12 @@ def _round_fruit(b: Builder, palette: str, r: float, rz: float) -> float:
 
 def _stem(b: Builder, z: float, length: float, radius: float = 0.0022) -> None:
     d = np.array([b.u(-0.3, 0.3), b.u(-0.3, 0.3), 1.0])
-    b.add("stem", frustum(radius, 0.8 * radius, 0.0, length, 6, rot=frame_z(d), pos=(0, 0, z)),
-          "leaf", "stem")  # fmt: skip
+    b.add(
+        "stem",
+        frustum(radius, 0.8 * radius, 0.0, length, 6, rot=frame_z(d), pos=(0, 0, z)),
+        "leaf",
+        "stem",
+    )
 
 
 @generator("apple")
@@ -60,8 +64,12 @@ def tomato(b: Builder) -> None:
     green = b.rgba("leaf")
     for k in range(5):
         a = 2 * np.pi * k / 5
-        b.add("stem", box((0.014, 0.004, 0.002), (0.007 * np.cos(a), 0.007 * np.sin(a), top),
-                          rot_z(a)), "leaf", green)  # fmt: skip
+        b.add(
+            "stem",
+            box((0.014, 0.004, 0.002), (0.007 * np.cos(a), 0.007 * np.sin(a), top), rot_z(a)),
+            "leaf",
+            green,
+        )
     b.add("stem", cylinder(0.002, top - 0.002, top + 0.01, 6), "leaf", green)
 
 
@@ -74,8 +82,14 @@ def lemon(b: Builder) -> None:
     yellow = b.rgba("lemon")
     for sign in (-1.0, 1.0):
         d = np.array([sign, 0.0, 0.0])
-        b.add("tip", frustum(0.006, 0.0015, 0.0, 0.009, 8, rot=frame_z(d),
-                             pos=(sign * (a - 0.004), 0.0, zc)), "fruit", yellow)  # fmt: skip
+        b.add(
+            "tip",
+            frustum(
+                0.006, 0.0015, 0.0, 0.009, 8, rot=frame_z(d), pos=(sign * (a - 0.004), 0.0, zc)
+            ),
+            "fruit",
+            yellow,
+        )
     for x in (-0.3 * a, 0.0, 0.3 * a):
         b.grasp("body", x, 0.0, HALF_PI, z=zc)
 
@@ -86,8 +100,9 @@ def pear(b: Builder) -> None:
     ru, hu = rl * b.u(0.58, 0.7), b.u(0.024, 0.03)
     zl, zu = 0.86 * rl * 0.95, h - hu
     colour = b.rgba("pear")
-    b.add("body", ellipsoid((rl, rl, 0.95 * rl), (0, 0, zl), 16, 9, cut_bottom=_CUT), "fruit",
-          colour)  # fmt: skip
+    b.add(
+        "body", ellipsoid((rl, rl, 0.95 * rl), (0, 0, zl), 16, 9, cut_bottom=_CUT), "fruit", colour
+    )
     b.add("body", ellipsoid((ru, ru, hu), (0, 0, zu), 14, 7), "fruit", colour)
     b.add("body", frustum(0.8 * rl, 0.95 * ru, zl + 0.55 * rl, zu, 14), "fruit", colour)
     _stem(b, h - 0.004, b.u(0.015, 0.022))
@@ -103,8 +118,12 @@ def bell_pepper(b: Builder) -> None:
     for k in range(4):
         a = np.pi / 4 + k * HALF_PI
         c = (d * np.cos(a), d * np.sin(a), 0.85 * hz)
-        b.add("body", ellipsoid((rl, rl, hz), c, 12, 7, cut_bottom=-0.85, cut_top=0.9), "fruit",
-              colour)  # fmt: skip
+        b.add(
+            "body",
+            ellipsoid((rl, rl, hz), c, 12, 7, cut_bottom=-0.85, cut_top=0.9),
+            "fruit",
+            colour,
+        )
     green = b.rgba("leaf")
     b.add("stem", cylinder(0.009, h - 0.004, h + 0.003, 10), "leaf", green)
     b.add("stem", cylinder(0.0035, h, h + b.u(0.012, 0.02), 8), "leaf", green)
@@ -140,8 +159,14 @@ def cucumber(b: Builder) -> None:
     length, s = b.u(0.15, 0.185), b.u(0.018, 0.024)
     t = np.linspace(-0.98, 0.98, 11)
     zc = _lying_vegetable(b, length, (1 - np.abs(t) ** 3) ** (1 / 3), s, "cucumber")
-    b.add("stem", frustum(0.004, 0.003, 0.0, 0.01, 6, rot=frame_z([1.0, 0, 0]),
-                          pos=(length / 2 - 0.004, 0, zc)), "leaf", "stem")  # fmt: skip
+    b.add(
+        "stem",
+        frustum(
+            0.004, 0.003, 0.0, 0.01, 6, rot=frame_z([1.0, 0, 0]), pos=(length / 2 - 0.004, 0, zc)
+        ),
+        "leaf",
+        "stem",
+    )
     b.grasps_along("body", (-0.32 * length, 0.0), (0.32 * length, 0.0), 4)
 
 
@@ -149,17 +174,32 @@ def cucumber(b: Builder) -> None:
 def eggplant(b: Builder) -> None:
     length, s = b.u(0.13, 0.16), b.u(0.026, 0.032)
     u = np.linspace(0.0, 0.92, 11)
-    prof = np.where(u < 0.3, np.sqrt(np.clip(1 - ((0.3 - u) / 0.3) ** 2, 0.0, 1.0)),
-                    np.sqrt(np.clip(1 - ((u - 0.3) / 0.7) ** 2, 0.0, 1.0)))  # fmt: skip
+    prof = np.where(
+        u < 0.3,
+        np.sqrt(np.clip(1 - ((0.3 - u) / 0.3) ** 2, 0.0, 1.0)),
+        np.sqrt(np.clip(1 - ((u - 0.3) / 0.7) ** 2, 0.0, 1.0)),
+    )
     prof[0] = 0.25
     zc = _lying_vegetable(b, length, prof, s, "eggplant")
     x_end = length / 2
     green = b.rgba("leaf")
     rc = s * prof[-1]
-    b.add("stem", frustum(rc * 1.1, 0.004, 0.0, 0.018, 10, rot=frame_z([1.0, 0, 0]),
-                          pos=(x_end - 0.008, 0, zc)), "leaf", green)  # fmt: skip
-    b.add("stem", frustum(0.004, 0.0035, 0.0, 0.02, 6, rot=frame_z([1.0, 0, 0.3]),
-                          pos=(x_end + 0.008, 0, zc)), "leaf", green)  # fmt: skip
+    b.add(
+        "stem",
+        frustum(
+            rc * 1.1, 0.004, 0.0, 0.018, 10, rot=frame_z([1.0, 0, 0]), pos=(x_end - 0.008, 0, zc)
+        ),
+        "leaf",
+        green,
+    )
+    b.add(
+        "stem",
+        frustum(
+            0.004, 0.0035, 0.0, 0.02, 6, rot=frame_z([1.0, 0, 0.3]), pos=(x_end + 0.008, 0, zc)
+        ),
+        "leaf",
+        green,
+    )
     for f in (0.22, 0.4, 0.58):
         b.grasp("body", -length / 2 + f * length, 0.0, HALF_PI)
 
@@ -175,9 +215,14 @@ def banana(b: Builder) -> None:
     b.add("body", lying_path(pts, radii, zc), "fruit", "banana")
     end = pts[-1]
     d = np.array([np.cos(phi[-1]), np.sin(phi[-1]), 0.25])
-    b.add("stem", frustum(0.005, 0.004, 0.0, 0.022, 6, rot=frame_z(d),
-                          pos=(end[0], end[1], zc)), "leaf", "stem")  # fmt: skip
-    b.add("stem", ellipsoid((0.004, 0.004, 0.004), (pts[0][0], pts[0][1], zc), 6, 4), "leaf",
-          "stem")  # fmt: skip
+    b.add(
+        "stem",
+        frustum(0.005, 0.004, 0.0, 0.022, 6, rot=frame_z(d), pos=(end[0], end[1], zc)),
+        "leaf",
+        "stem",
+    )
+    b.add(
+        "stem", ellipsoid((0.004, 0.004, 0.004), (pts[0][0], pts[0][1], zc), 6, 4), "leaf", "stem"
+    )
     for k in (1, 2, 3, 4, 5):
         b.grasp("body", pts[k][0], pts[k][1], phi[k] + HALF_PI)

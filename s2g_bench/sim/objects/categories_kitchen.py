@@ -50,8 +50,12 @@ def cup(b: Builder) -> None:
     _open_vessel(b, "body", "plastic", colour, r0, r1, h, t)
     rt, rh = b.u(0.009, 0.012), b.u(0.007, 0.01)
     rim_in = r1 - t - 0.0005
-    b.add("rim", wall((rim_in, rim_in + rt), (rim_in, rim_in + rt), h - rh, h, 12), "plastic",
-          b.rgba("ceramic"))  # fmt: skip
+    b.add(
+        "rim",
+        wall((rim_in, rim_in + rt), (rim_in, rim_in + rt), h - rh, h, 12),
+        "plastic",
+        b.rgba("ceramic"),
+    )
     b.grasps_around("rim", rim_in + rt / 2, 5)
     around(b, "body", 3, z=h - rh - 0.008)
 
@@ -63,8 +67,12 @@ def bowl(b: Builder) -> None:
     _open_vessel(b, "body", "ceramic", colour, r0, r1, h, t, n=14)
     rt, rh = b.u(0.009, 0.012), b.u(0.008, 0.012)
     rim_in = r1 - t - 0.001
-    b.add("rim", wall((rim_in, rim_in + rt), (rim_in, rim_in + rt), h - rh, h + 0.002, 14),
-          "ceramic", colour)  # fmt: skip
+    b.add(
+        "rim",
+        wall((rim_in, rim_in + rt), (rim_in, rim_in + rt), h - rh, h + 0.002, 14),
+        "ceramic",
+        colour,
+    )
     b.grasps_around("rim", rim_in + rt / 2, 6)
 
 
@@ -87,13 +95,23 @@ def water_bottle(b: Builder) -> None:
     rb, hb, hs = b.u(0.03, 0.036), b.u(0.14, 0.18), b.u(0.01, 0.02)
     rn, hc = b.u(0.02, 0.026), b.u(0.025, 0.035)
     rc = rn + 0.002
-    b.add("body", [cylinder(rb, 0.0, hb, 16), frustum(rb, rn, hb, hb + hs, 16)], "plastic",
-          b.rgba("plastic"))  # fmt: skip
+    b.add(
+        "body",
+        [cylinder(rb, 0.0, hb, 16), frustum(rb, rn, hb, hb + hs, 16)],
+        "plastic",
+        b.rgba("plastic"),
+    )
     top = hb + hs
     cap = b.rgba("dark")
     b.add("cap", cylinder(rc, top - 0.002, top + hc, 14), "plastic", cap)
-    loop = np.array([[-0.01, 0.0, top + hc - 0.004], [-0.006, 0, top + hc + 0.008],
-                     [0.006, 0, top + hc + 0.008], [0.01, 0.0, top + hc - 0.004]])  # fmt: skip
+    loop = np.array(
+        [
+            [-0.01, 0.0, top + hc - 0.004],
+            [-0.006, 0, top + hc + 0.008],
+            [0.006, 0, top + hc + 0.008],
+            [0.01, 0.0, top + hc - 0.004],
+        ]
+    )
     b.add("cap", capsule_chain(loop, 0.003, segments=6), "plastic", cap)
     around(b, "cap", 3, z=top + hc - 0.012)
 
@@ -104,8 +122,9 @@ def wine_glass(b: Builder) -> None:
     ra, rb, hb = b.u(0.012, 0.018), b.u(0.03, 0.034), b.u(0.07, 0.09)
     rc, t = rb - b.u(0.0, 0.004), 0.0028
     glass = b.rgba("glass", 0.02)
-    b.add("base", [cylinder(rf, 0.0, 0.005, 16), frustum(0.012, rs, 0.005, 0.012, 10)], "glass",
-          glass)  # fmt: skip
+    b.add(
+        "base", [cylinder(rf, 0.0, 0.005, 16), frustum(0.012, rs, 0.005, 0.012, 10)], "glass", glass
+    )
     z0 = 0.005 + hs
     b.add("stem", cylinder(rs, 0.004, z0 + 0.004, 10), "glass", glass)
     zb = z0 + 0.45 * hb
@@ -119,8 +138,12 @@ def wine_glass(b: Builder) -> None:
 def can(b: Builder) -> None:
     r, h = b.u(0.026, 0.034), b.u(0.07, 0.125)
     metal = b.rgba("plastic", 0.08)
-    b.add("body", [frustum(r - 0.003, r, 0.0, 0.005, 18), cylinder(r, 0.005, h - 0.004, 18)],
-          "metal", metal)  # fmt: skip
+    b.add(
+        "body",
+        [frustum(r - 0.003, r, 0.0, 0.005, 18), cylinder(r, 0.005, h - 0.004, 18)],
+        "metal",
+        metal,
+    )
     b.add("lid", cylinder(r - 0.002, h - 0.0045, h, 18), "metal", b.rgba("metal"))
     around(b, "body", 3)
 
@@ -130,8 +153,16 @@ def jar(b: Builder) -> None:
     r, h, hl = b.u(0.03, 0.04), b.u(0.07, 0.12), b.u(0.013, 0.02)
     rl = min(r * b.u(0.8, 0.92), 0.031)
     glass = b.rgba("glass", 0.02)
-    b.add("body", [cylinder(r, 0.0, h - 0.012, 16), frustum(r, rl, h - 0.012, h - 0.004, 16),
-                   cylinder(rl, h - 0.0045, h + 0.002, 16)], "glass", glass)  # fmt: skip
+    b.add(
+        "body",
+        [
+            cylinder(r, 0.0, h - 0.012, 16),
+            frustum(r, rl, h - 0.012, h - 0.004, 16),
+            cylinder(rl, h - 0.0045, h + 0.002, 16),
+        ],
+        "glass",
+        glass,
+    )
     b.add("lid", cylinder(rl + 0.003, h, h + hl, 16), "metal", b.rgba("plastic"))
     around(b, "lid", 3)
     around(b, "body", 2, z=h - 0.018)
@@ -142,11 +173,21 @@ def kettle(b: Builder) -> None:
     rb, rt, h = b.u(0.058, 0.068), b.u(0.04, 0.048), b.u(0.1, 0.13)
     body = b.rgba("metal")
     b.add("body", frustum(rb, rt, 0.0, h, 16), "metal", body)
-    b.add("lid", [cylinder(rt * 0.85, h - 0.002, h + 0.008, 14),
-                  cylinder(0.009, h + 0.007, h + 0.022, 8)], "metal", body)  # fmt: skip
+    b.add(
+        "lid",
+        [cylinder(rt * 0.85, h - 0.002, h + 0.008, 14), cylinder(0.009, h + 0.007, h + 0.022, 8)],
+        "metal",
+        body,
+    )
     d = np.array([np.cos(0.8), 0.0, np.sin(0.8)])
-    b.add("spout", frustum(0.013, 0.007, 0.0, b.u(0.05, 0.06), 10, rot=frame_z(d),
-                           pos=(rb * 0.7, 0.0, h * 0.3)), "metal", body)  # fmt: skip
+    b.add(
+        "spout",
+        frustum(
+            0.013, 0.007, 0.0, b.u(0.05, 0.06), 10, rot=frame_z(d), pos=(rb * 0.7, 0.0, h * 0.3)
+        ),
+        "metal",
+        body,
+    )
     hh, hr, span = b.u(0.04, 0.05), b.u(0.0075, 0.0095), rt * 0.75
     t = np.linspace(0.0, np.pi, 7)
     arc = np.stack([np.zeros(7), span * np.cos(t), h + hh * np.sin(t) - 0.004], axis=1)
@@ -160,20 +201,38 @@ def teapot(b: Builder) -> None:
     r, hz = b.u(0.048, 0.058), b.u(0.045, 0.055)
     colour = b.rgba("ceramic")
     zc = 0.85 * hz
-    b.add("body", ellipsoid((r, r, hz), (0, 0, zc), 16, 9, cut_bottom=-0.85, cut_top=0.8),
-          "ceramic", colour)  # fmt: skip
+    b.add(
+        "body",
+        ellipsoid((r, r, hz), (0, 0, zc), 16, 9, cut_bottom=-0.85, cut_top=0.8),
+        "ceramic",
+        colour,
+    )
     z_top, r_top = zc + 0.8 * hz, 0.6 * r
-    b.add("lid", ellipsoid((r_top, r_top, 0.014), (0, 0, z_top - 0.001), 14, 5, cut_bottom=0.0),
-          "ceramic", colour)  # fmt: skip
+    b.add(
+        "lid",
+        ellipsoid((r_top, r_top, 0.014), (0, 0, z_top - 0.001), 14, 5, cut_bottom=0.0),
+        "ceramic",
+        colour,
+    )
     kr = b.u(0.008, 0.01)
     b.add("knob", cylinder(kr, z_top + 0.01, z_top + 0.03, 10), "ceramic", colour)
     d = np.array([np.cos(0.7), 0.0, np.sin(0.7)])
-    b.add("spout", frustum(0.013, 0.007, 0.0, b.u(0.05, 0.058), 10, rot=frame_z(d),
-                           pos=(0.75 * r, 0.0, 0.55 * hz)), "ceramic", colour)  # fmt: skip
+    b.add(
+        "spout",
+        frustum(
+            0.013, 0.007, 0.0, b.u(0.05, 0.058), 10, rot=frame_z(d), pos=(0.75 * r, 0.0, 0.55 * hz)
+        ),
+        "ceramic",
+        colour,
+    )
     reach, hr = b.u(0.025, 0.03), b.u(0.0055, 0.007)
     x0 = -0.82 * r
-    b.add("handle", c_handle(x0, zc - 0.35 * hz, zc + 0.55 * hz, reach, hr, side=-1.0),
-          "ceramic", colour)  # fmt: skip
+    b.add(
+        "handle",
+        c_handle(x0, zc - 0.35 * hz, zc + 0.55 * hz, reach, hr, side=-1.0),
+        "ceramic",
+        colour,
+    )
     c_handle_grasps(b, "handle", x0, reach, side=-1.0)
     around(b, "knob", 2)
 
@@ -184,9 +243,16 @@ def pitcher(b: Builder) -> None:
     colour = b.rgba("ceramic")
     _open_vessel(b, "body", "ceramic", colour, r, r, h, t)
     sp = b.u(0.014, 0.02)
-    corners = [[r - t, -0.01, h - 0.025], [r, -0.01, h - 0.025], [r, 0.01, h - 0.025],
-               [r - t, 0.01, h - 0.025], [r - t, -0.016, h + 0.003], [r + sp, -0.016, h + 0.003],
-               [r + sp, 0.016, h + 0.003], [r - t, 0.016, h + 0.003]]  # fmt: skip
+    corners = [
+        [r - t, -0.01, h - 0.025],
+        [r, -0.01, h - 0.025],
+        [r, 0.01, h - 0.025],
+        [r - t, 0.01, h - 0.025],
+        [r - t, -0.016, h + 0.003],
+        [r + sp, -0.016, h + 0.003],
+        [r + sp, 0.016, h + 0.003],
+        [r - t, 0.016, h + 0.003],
+    ]
     b.add("spout", hexahedron(np.array(corners)), "ceramic", colour)
     reach, hr = b.u(0.028, 0.036), b.u(0.006, 0.0075)
     x0 = -(r - t / 2)
@@ -226,8 +292,16 @@ def salt_shaker(b: Builder) -> None:
     b.add("body", frustum(r, rt, 0.0, h, 14), "glass", b.rgba("glass", 0.02))
     band, dome = b.u(0.014, 0.02), b.u(0.006, 0.01)
     metal = b.rgba("metal")
-    b.add("cap", [cylinder(rt + 0.001, h - 0.002, h + band, 14),
-                  ellipsoid((rt + 0.001, rt + 0.001, dome), (0, 0, h + band - 0.001), 14, 4,
-                            cut_bottom=0.0)], "metal", metal)  # fmt: skip
+    b.add(
+        "cap",
+        [
+            cylinder(rt + 0.001, h - 0.002, h + band, 14),
+            ellipsoid(
+                (rt + 0.001, rt + 0.001, dome), (0, 0, h + band - 0.001), 14, 4, cut_bottom=0.0
+            ),
+        ],
+        "metal",
+        metal,
+    )
     around(b, "body", 2, z=h - 0.012)
     around(b, "cap", 2, z=h + band - 0.008)

@@ -65,8 +65,16 @@ def fork(b: Builder) -> None:
 @generator("knife")
 def knife(b: Builder) -> None:
     lb, hw, th = b.u(0.085, 0.11), b.u(0.009, 0.013), 0.0025
-    outline = np.array([[0, -hw], [0.6 * lb, -hw], [0.88 * lb, -0.45 * hw], [lb, 0.6 * hw],
-                        [0.95 * lb, hw], [0, hw]])  # fmt: skip
+    outline = np.array(
+        [
+            [0, -hw],
+            [0.6 * lb, -hw],
+            [0.88 * lb, -0.45 * hw],
+            [lb, 0.6 * hw],
+            [0.95 * lb, hw],
+            [0, hw],
+        ]
+    )
     pts = np.concatenate([np.column_stack([outline, np.full(6, z)]) for z in (0.0, th)])
     b.add("blade", hull(pts), "metal", "metal")
     lh, w, h = b.u(0.07, 0.085), b.u(0.015, 0.02), b.u(0.019, 0.024)
@@ -112,13 +120,25 @@ def hammer(b: Builder) -> None:
     xh = lh + hx / 2
     metal = b.rgba("dark_metal")
     b.add("head", box((hx, 0.032, hz), (xh, 0.0, hz / 2)), "metal", metal)
-    face = loft_along(circle_polygon(12), [0.015, ly / 2], [hz / 2, hz / 2],
-                      rot=np.array([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [1.0, 0.0, 0.0]]),
-                      pos=(xh, 0.0, hz / 2))  # fmt: skip
-    corners = np.array([[xh - hx / 2, -0.015, 0], [xh + hx / 2, -0.015, 0],
-                        [xh + hx * 0.3, -ly / 2, 0], [xh - hx * 0.3, -ly / 2, 0],
-                        [xh - hx / 2, -0.015, hz], [xh + hx / 2, -0.015, hz],
-                        [xh + hx * 0.3, -ly / 2, 0.009], [xh - hx * 0.3, -ly / 2, 0.009]])  # fmt: skip
+    face = loft_along(
+        circle_polygon(12),
+        [0.015, ly / 2],
+        [hz / 2, hz / 2],
+        rot=np.array([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [1.0, 0.0, 0.0]]),
+        pos=(xh, 0.0, hz / 2),
+    )
+    corners = np.array(
+        [
+            [xh - hx / 2, -0.015, 0],
+            [xh + hx / 2, -0.015, 0],
+            [xh + hx * 0.3, -ly / 2, 0],
+            [xh - hx * 0.3, -ly / 2, 0],
+            [xh - hx / 2, -0.015, hz],
+            [xh + hx / 2, -0.015, hz],
+            [xh + hx * 0.3, -ly / 2, 0.009],
+            [xh - hx * 0.3, -ly / 2, 0.009],
+        ]
+    )
     claw = hull(corners)
     b.add("head", [face, claw], "metal", metal)
     for y in (0.028, -0.025):
@@ -129,8 +149,14 @@ def hammer(b: Builder) -> None:
 def screwdriver(b: Builder) -> None:
     lh, d = b.u(0.08, 0.1), b.u(0.024, 0.03)
     rad = d / np.sqrt(3.0)
-    b.add("handle", loft_along(circle_polygon(6, rad, rad), [0.0, lh], [1.0, 1.0], rot=LYING_X,
-                               pos=(0.0, 0.0, d / 2)), "plastic", "grip")  # fmt: skip
+    b.add(
+        "handle",
+        loft_along(
+            circle_polygon(6, rad, rad), [0.0, lh], [1.0, 1.0], rot=LYING_X, pos=(0.0, 0.0, d / 2)
+        ),
+        "plastic",
+        "grip",
+    )
     b.grasps_along("handle", (0.015, 0.0), (lh - 0.015, 0.0), 3)
     rs, ls = b.u(0.0025, 0.0035), min(b.u(0.06, 0.09), 0.185 - lh)
     metal = b.rgba("metal")
@@ -150,8 +176,12 @@ def wrench(b: Builder) -> None:
     pw = 0.008
     b.add("head", box((0.009, g + 2 * pw, hh), (length + 0.0045, 0.0, hh / 2)), "metal", metal)
     for s in (-1.0, 1.0):
-        b.add("head", box((0.018, pw, hh), (length + 0.018, s * (g / 2 + pw / 2), hh / 2)),
-              "metal", metal)  # fmt: skip
+        b.add(
+            "head",
+            box((0.018, pw, hh), (length + 0.018, s * (g / 2 + pw / 2), hh / 2)),
+            "metal",
+            metal,
+        )
     ri = b.u(0.007, 0.009)
     ro = ri + 0.007
     b.add("ring", wall((ri, ro), (ri, ro), 0.0, hh, 8, center=(-ro + 0.004, 0.0)), "metal", metal)
@@ -163,8 +193,12 @@ def flashlight(b: Builder) -> None:
     rh, zc = rb * b.u(1.3, 1.55), rb * 0.9
     body = b.rgba("dark")
     b.add("body", lying_hull([0.0, 0.004, lb], [rb - 0.002, rb, rb], zc, n=12), "metal", body)
-    b.add("head", lying_hull([lb - 0.002, lb + 0.4 * lh, lb + lh], [rb, rh, rh], zc, n=14),
-          "metal", body)  # fmt: skip
+    b.add(
+        "head",
+        lying_hull([lb - 0.002, lb + 0.4 * lh, lb + lh], [rb, rh, rh], zc, n=14),
+        "metal",
+        body,
+    )
     b.add("switch", box((0.012, 0.008, 0.006), (0.6 * lb, 0.0, zc + rb + 0.001)), "rubber", "grip")
     b.grasps_along("body", (0.015, 0.0), (lb - 0.02, 0.0), 4)
     b.grasp("head", lb + 0.7 * lh, 0.0, HALF_PI)
@@ -177,8 +211,12 @@ def paintbrush(b: Builder) -> None:
     b.grasps_along("handle", (0.015, 0.0), (lh - 0.012, 0.0), 3)
     wf, lbr = b.u(0.035, 0.05), b.u(0.035, 0.045)
     b.add("ferrule", tapered_bar(lh - 0.004, lh + 0.02, w, wf, 0.014, 0.013), "metal", "metal")
-    b.add("bristles", tapered_bar(lh + 0.02, lh + 0.02 + lbr, 0.95 * wf, wf, 0.012, 0.005),
-          "bristle", "bristle")  # fmt: skip
+    b.add(
+        "bristles",
+        tapered_bar(lh + 0.02, lh + 0.02 + lbr, 0.95 * wf, wf, 0.012, 0.005),
+        "bristle",
+        "bristle",
+    )
 
 
 @generator("scissors")
@@ -191,8 +229,9 @@ def scissors(b: Builder) -> None:
         tip = np.array([lb * np.cos(a), lb * np.sin(a)])
         side = np.array([-np.sin(a), np.cos(a)]) * s
         outline = [[0, 0], [0, 0.009 * s], tip + 0.002 * side, tip]
-        pts = np.concatenate([np.column_stack([outline, np.full(4, z)])
-                              for z in (0.0025 * k, 0.0025 * (k + 1))])  # fmt: skip
+        pts = np.concatenate(
+            [np.column_stack([outline, np.full(4, z)]) for z in (0.0025 * k, 0.0025 * (k + 1))]
+        )
         b.add("blade", hull(pts), "metal", metal)
     grip = b.rgba("plastic")
     for s in (-1.0, 1.0):

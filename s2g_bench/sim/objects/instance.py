@@ -74,7 +74,8 @@ class Part:
         object.__setattr__(self, "rgba", rgba)
         if not MIN_FRICTION <= self.friction <= 2.0:
             raise ConfigError(
-                f"friction of part {self.name!r} must be in [{MIN_FRICTION}, 2], got {self.friction}"
+                f"friction of part {self.name!r} must be in [{MIN_FRICTION}, 2], "
+                f"got {self.friction}"
             )
 
     @property

@@ -16,9 +16,11 @@ from s2g_bench.paths import asset_path
 
 # Importing the category modules registers their generators.
 from s2g_bench.sim.objects import (  # noqa: F401
+    categories_electronics,
     categories_food,
     categories_home,
     categories_kitchen,
+    categories_office,
     categories_tools,
 )
 from s2g_bench.sim.objects.builder import Builder

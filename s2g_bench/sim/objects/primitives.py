@@ -228,8 +228,8 @@ def loft_along(
     """Rings ``(s * polygon, t)`` in a local (a, b, t) frame mapped by ``rot`` and ``pos``.
 
     ``polygon`` must be counter-clockwise. Convex when ``polygon`` is convex and contains the
-    origin and ``scales`` is concave in ``ts``; a zero scale (only at either end) gives an apex. End rings are closed with a fan
-    around their centroid.
+    origin and ``scales`` is concave in ``ts``; a zero scale (only at either end) gives an apex.
+    End rings are closed with a fan around their centroid.
     """
     poly = np.asarray(polygon, dtype=np.float64)
     t = np.asarray(ts, dtype=np.float64)
