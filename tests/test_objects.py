@@ -25,6 +25,7 @@ from s2g_bench.sim.objects import (
     load_categories,
     sample_instance,
 )
+from s2g_bench.sim.objects import primitives as P
 from s2g_bench.sim.objects.builder import JAW_HEIGHT, JAW_OFFSET, PAD_HALF_WIDTH, PALM_REACH
 from s2g_bench.sim.objects.categories import GENERATORS
 
@@ -78,6 +79,47 @@ def test_unknown_names_raise():
         sample_instance("spaceship", np.random.default_rng(0))
     with pytest.raises(ConfigError):
         categories("rare")  # type: ignore[arg-type]
+
+
+# ----------------------------------------------------------------------------- primitives
+
+
+def _polygon_area(n: int) -> float:
+    return 0.5 * n * np.sin(2 * np.pi / n)  # regular n-gon inscribed in the unit circle
+
+
+@pytest.mark.parametrize(
+    ("piece", "volume", "rel"),
+    [
+        (lambda: P.box((0.1, 0.02, 0.03), (0.1, 0, 0), P.rot_z(0.4)), 0.1 * 0.02 * 0.03, 1e-9),
+        (lambda: P.cylinder(0.03, 0.0, 0.1, 16), _polygon_area(16) * 0.03**2 * 0.1, 1e-9),
+        (lambda: P.frustum(0.03, 0.0, 0.0, 0.1, 16), _polygon_area(16) * 0.03**2 * 0.1 / 3, 1e-9),
+        (
+            lambda: P.wall((0.03, 0.04), (0.03, 0.04), 0.0, 0.05, 12),
+            _polygon_area(12) * (0.04**2 - 0.03**2) * 0.05,
+            1e-9,
+        ),
+        # Curved shapes: the polygonal approximation converges to the closed form.
+        (lambda: P.ellipsoid((0.03, 0.02, 0.04), rings=40, segments=64), 4e-5 * np.pi * 0.8, 5e-3),
+        (
+            lambda: P.capsule((0, 0, 0), (0.05, 0, 0.05), 0.01, 64, 24),
+            np.pi * 1e-4 * np.hypot(0.05, 0.05) + 4 / 3 * np.pi * 1e-6,
+            5e-3,
+        ),
+    ],
+)
+def test_primitive_volumes_match_closed_forms(piece, volume, rel):
+    pieces = piece()
+    pieces = pieces if isinstance(pieces, list) else [pieces]
+    for pc in pieces:
+        mesh = pc.to_trimesh()
+        assert mesh.is_watertight and mesh.is_convex and pc.volume > 0
+    assert sum(pc.volume for pc in pieces) == pytest.approx(volume, rel=rel)
+
+
+def test_piece_validates_shapes():
+    with pytest.raises(ConfigError):
+        P.ConvexPiece(np.zeros((3, 3)), np.zeros((4, 3), dtype=np.int32))
 
 
 # ----------------------------------------------------------------------------- per category

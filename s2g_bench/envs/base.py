@@ -167,6 +167,10 @@ class TabletopGraspEnv(gym.Env):
             return GraspOutcome(False, "no_surface")
         return self.executor.execute(grasp, target)
 
+    def all_ground_truth(self) -> list[tuple[str, GroundTruth]]:
+        """``(category, ground truth)`` of every object on the table, in layout order."""
+        return [(o.category, gt) for o, gt in zip(self.world.layout.objects, self._ground_truth)]
+
     def _category(self, body_name: str) -> str:
         return next(o.category for o in self.world.layout.objects if o.name == body_name)
 

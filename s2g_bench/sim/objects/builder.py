@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from s2g_bench.errors import ConfigError
+from s2g_bench.errors import ConfigError, UnknownObjectError
 from s2g_bench.sim.objects.instance import GraspAnnotation, ObjectInstance, Part
 from s2g_bench.sim.objects.materials import MATERIALS, PALETTES
 from s2g_bench.sim.objects.primitives import ConvexPiece
@@ -122,6 +122,9 @@ class Builder:
     def build(self, mass: float) -> ObjectInstance:
         """Recentres the object, measures the grasp proposals and splits ``mass`` (kg)."""
         names = list(self._parts)
+        stray = {c.part for c in self._candidates} - set(names)
+        if stray:
+            raise UnknownObjectError(f"{self.category}: grasps proposed on missing parts {stray}")
         pieces = [pc for n in names for pc in self._parts[n][0]]
         owner = np.repeat(np.arange(len(names)), [len(self._parts[n][0]) for n in names])
         lo = np.min([pc.bounds[0] for pc in pieces], axis=0)

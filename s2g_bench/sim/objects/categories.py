@@ -160,3 +160,8 @@ def around(
     """``n`` proposals at (x, y) closing along evenly spread directions (round bodies)."""
     for k in range(n):
         b.grasp(part, x, y, phase + np.pi * k / n, z=z)
+
+
+def across_x(b: Builder, part: str, length: float, n: int = 3, **kw) -> None:
+    """``n`` proposals closing along y over the middle 60 % of a part lying along x."""
+    b.grasps_along(part, (-0.3 * length, 0.0), (0.3 * length, 0.0), n, **kw)

@@ -7,6 +7,7 @@ import numpy as np
 from s2g_bench.sim.objects.builder import Builder
 from s2g_bench.sim.objects.categories import (
     HALF_PI,
+    across_x,
     bar_x,
     generator,
 )
@@ -18,11 +19,6 @@ from s2g_bench.sim.objects.primitives import (
     hull,
     rot_x,
 )
-
-
-def _across(b: Builder, part: str, length: float, n: int = 3, **kw) -> None:
-    """Proposals closing along y, spread over the middle of an object lying along x."""
-    b.grasps_along(part, (-0.3 * length, 0.0), (0.3 * length, 0.0), n, **kw)
 
 
 @generator("remote_control")
@@ -40,7 +36,7 @@ def remote_control(b: Builder) -> None:
         "rubber",
         keys,
     )
-    _across(b, "body", length, 4)
+    across_x(b, "body", length, 4)
 
 
 @generator("cellular_telephone")
@@ -48,7 +44,7 @@ def cellular_telephone(b: Builder) -> None:
     length, w, h = b.u(0.12, 0.15), b.u(0.058, 0.067), b.u(0.018, 0.021)
     b.add("body", bar_x(-length / 2, length / 2, w, h, chamfer=0.35), "plastic", "dark")
     b.add("screen", box((0.85 * length, 0.82 * w, 0.0012), (0, 0, h + 0.0004)), "glass", "screen")
-    _across(b, "body", length)
+    across_x(b, "body", length)
 
 
 @generator("computer_mouse")

@@ -6,6 +6,7 @@ import numpy as np
 
 from s2g_bench.sim.objects.builder import Builder
 from s2g_bench.sim.objects.categories import (
+    across_x,
     around,
     generator,
     tapered_bar,
@@ -25,17 +26,12 @@ from s2g_bench.sim.objects.primitives import (
 )
 
 
-def _across(b: Builder, part: str, length: float, n: int = 3, **kw) -> None:
-    """Proposals closing along y, spread over the middle of an object lying along x."""
-    b.grasps_along(part, (-0.3 * length, 0.0), (0.3 * length, 0.0), n, **kw)
-
-
 @generator("sponge")
 def sponge(b: Builder) -> None:
     length, w, h = b.u(0.08, 0.11), b.u(0.05, 0.066), b.u(0.025, 0.035)
     b.add("body", box((length, w, 0.75 * h), (0, 0, 0.375 * h)), "foam", "sponge")
     b.add("scrubber", box((length, w, 0.25 * h), (0, 0, 0.875 * h)), "foam", "scrub")
-    _across(b, "body", length)
+    across_x(b, "body", length)
 
 
 @generator("toothbrush")
@@ -78,7 +74,7 @@ def soap(b: Builder) -> None:
         "soap",
         "soap",
     )
-    _across(b, "body", length)
+    across_x(b, "body", length)
 
 
 @generator("teddy_bear")
@@ -173,7 +169,7 @@ def vase(b: Builder) -> None:
 @generator("dumbbell")
 def dumbbell(b: Builder) -> None:
     dh, tw, lb = b.u(0.05, 0.06), b.u(0.022, 0.03), b.u(0.08, 0.1)
-    rad = dh / np.sqrt(3.0) * 2 / 2  # hexagon circumradius for across-flats dh
+    rad = dh / np.sqrt(3.0)  # circumradius of a hexagon dh across the flats
     hexagon = circle_polygon(6, rad, rad)
     weights = b.rgba("dark_metal")
     for s in (-1.0, 1.0):

@@ -7,6 +7,7 @@ import numpy as np
 from s2g_bench.sim.objects.builder import Builder
 from s2g_bench.sim.objects.categories import (
     HALF_PI,
+    across_x,
     bar_x,
     generator,
     lying_hull,
@@ -21,11 +22,6 @@ from s2g_bench.sim.objects.primitives import (
     rot_x,
     wall,
 )
-
-
-def _across(b: Builder, part: str, length: float, n: int = 3, **kw) -> None:
-    """Proposals closing along y, spread over the middle of an object lying along x."""
-    b.grasps_along(part, (-0.3 * length, 0.0), (0.3 * length, 0.0), n, **kw)
 
 
 @generator("pen")
@@ -99,7 +95,7 @@ def book(b: Builder) -> None:
     b.add(
         "pages", box((length - 0.004, w - 0.005, t - 0.004), (0, 0.0005, t / 2)), "paper", "pages"
     )
-    _across(b, "cover", length)
+    across_x(b, "cover", length)
 
 
 @generator("box")
@@ -109,8 +105,8 @@ def box_(b: Builder) -> None:
     b.add(
         "lid", box((length + 0.003, w + 0.003, 0.012), (0, 0, h - 0.006)), "cardboard", "cardboard"
     )
-    _across(b, "body", length)
-    _across(b, "lid", length, 2)
+    across_x(b, "body", length)
+    across_x(b, "lid", length, 2)
     b.grasp("body", 0.0, 0.0, 0.0)
 
 

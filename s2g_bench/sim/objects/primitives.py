@@ -315,6 +315,8 @@ def _capsule_profile(segments: int, cap_rings: int) -> tuple[np.ndarray, ...]:
     ts = np.concatenate([-sin[::-1], sin])  # in radii, added to +-half length
     ss = np.concatenate([cos[::-1], cos])
     ss[[0, -1]] = 0.0
+    for arr in (sign, ts, ss):
+        arr.setflags(write=False)
     return circle_polygon(segments), sign, ts, ss
 
 
