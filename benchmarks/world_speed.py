@@ -25,7 +25,7 @@ def main() -> None:
     parser.add_argument("--resolution", type=int, default=224)
     parser.add_argument("--env", default="S2G-SingleObject-v0")
     args = parser.parse_args()
-    env = gym.make(args.env, resolution=args.resolution)
+    env = gym.make(args.env, resolution=args.resolution, speech=False)  # TTS: speech_bench.py
     env.reset(seed=10_000)  # warm-up: GL context, first compile
     resets, attempts, sim_times, objects = [], [], [], []
     for ep in range(args.episodes):

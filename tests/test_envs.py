@@ -9,7 +9,7 @@ import s2g_bench
 from s2g_bench.bench.oracle import oracle_action
 from s2g_bench.errors import ConfigError, InvalidActionError
 
-SMALL = {"resolution": 96}
+SMALL = {"resolution": 96, "speech": False}
 
 
 @pytest.fixture(params=s2g_bench.ALL_ENVS)
@@ -22,7 +22,7 @@ def test_registered(env_id):
 
 
 def test_check_env(env_id):
-    env = gym.make(env_id, **SMALL)
+    env = gym.make(env_id, resolution=96)  # speech on, as by default
     check_env(env.unwrapped, skip_render_check=True)
     env.close()
 
@@ -37,7 +37,8 @@ def test_observation_matches_space(env_id):
     assert info["target"] in info["objects"]
     assert info["target_grasps"].ndim == 2 and info["target_grasps"].shape[1] == 5
     assert info["target_grasps"].shape[0] >= 1
-    assert obs["instruction"].startswith("grasp the")
+    assert info["target"] in info["object_grasps"]
+    assert set(obs) == {"rgb", "depth", "intrinsics", "instruction"}  # speech off
     env.close()
 
 
@@ -102,4 +103,17 @@ def test_render_rgb_array(env_id):
     env.reset(seed=0)
     frame = env.render()
     assert frame.ndim == 3 and frame.shape[2] == 3 and frame.std() > 5
+    env.close()
+
+
+def test_spoken_instruction_in_observation(env_id):
+    env = gym.make(env_id, resolution=64, voices="training")
+    obs, info = env.reset(seed=4)
+    assert env.observation_space.contains(obs)
+    n = int(obs["speech_length"])
+    assert 16_000 * 0.5 < n < len(obs["speech"])
+    assert np.abs(obs["speech"][:n]).max() > 0.05 and not obs["speech"][n:].any()
+    assert info["voice"] == "joe" and info["acoustic_condition"] == "clean"
+    again, _ = env.reset(seed=4)
+    assert np.array_equal(obs["speech"], again["speech"])
     env.close()

@@ -47,7 +47,7 @@ def test_six_object_layouts_do_not_interpenetrate(seed):
 
 
 def test_objects_settle_visible_and_at_rest():
-    env = gym.make("S2G-SingleObject-v0", num_objects=6, resolution=112)
+    env = gym.make("S2G-SingleObject-v0", speech=False, num_objects=6, resolution=112)
     _, info = env.reset(seed=2)
     world = env.unwrapped.world
     assert len(info["objects"]) == 6
@@ -60,7 +60,7 @@ def test_objects_settle_visible_and_at_rest():
 
 
 def test_ground_truth_rectangles_lie_on_the_target():
-    env = gym.make("S2G-SingleObject-v0", num_objects=4)
+    env = gym.make("S2G-SingleObject-v0", speech=False, num_objects=4)
     for seed in range(3):
         obs, info = env.reset(seed=seed)
         base = env.unwrapped
@@ -83,7 +83,7 @@ def test_ground_truth_rectangles_lie_on_the_target():
 
 
 def test_oracle_grasps_and_lifts_the_target():
-    env = gym.make("S2G-SingleObject-v0", num_objects=3)
+    env = gym.make("S2G-SingleObject-v0", speech=False, num_objects=3)
     successes = 0
     for seed in range(6):
         _, info = env.reset(seed=seed)
@@ -105,7 +105,7 @@ def test_oracle_grasps_and_lifts_the_target():
 
 
 def test_grasping_empty_table_misses():
-    env = gym.make("S2G-SingleObject-v0", num_objects=1)
+    env = gym.make("S2G-SingleObject-v0", speech=False, num_objects=1)
     obs, info = env.reset(seed=0)
     base = env.unwrapped
     # A rectangle on a bare patch of table, far from the only object.
@@ -127,7 +127,7 @@ def test_grasping_empty_table_misses():
 
 
 def test_multi_object_episode_takes_targets_off_the_table():
-    env = gym.make("S2G-MultiObject-v0")
+    env = gym.make("S2G-MultiObject-v0", speech=False)
     _, info = env.reset(seed=1)
     assert 2 <= len(info["targets"]) <= 3
     assert " then the " in env.unwrapped.instruction

@@ -61,7 +61,8 @@ def run_oracle(
     progress: bool = True,
 ) -> OracleReport:
     """Runs the oracle for ``episodes`` episodes seeded ``seed, seed+1, ...``."""
-    env = gym.make(env_id, object_split=object_split, resolution=resolution)
+    # The oracle reads no speech: skip synthesis.
+    env = gym.make(env_id, object_split=object_split, resolution=resolution, speech=False)
     report = OracleReport(env_id, object_split)
     try:
         for ep in tqdm(range(episodes), desc=f"{env_id} {object_split}", disable=not progress):

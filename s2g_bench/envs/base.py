@@ -22,9 +22,11 @@ from s2g_bench.sim.ground_truth import GroundTruth, all_grasps
 from s2g_bench.sim.layout import Layout, Region, sample_layout
 from s2g_bench.sim.objects import categories
 from s2g_bench.sim.world import TabletopWorld
+from s2g_bench.speech.speak import pad_to
 
 INSTRUCTION_CHARSET = string.ascii_letters + string.digits + " ,.'-"
 MIN_VISIBLE_PIXELS = 40  # at 224x224; scaled with the image area
+SPEECH_RATE = 16_000  # Hz, the speech observation's sample rate
 MAX_DEPTH = 100.0  # metres; the far clipping plane of the scene is nearer
 _RESAMPLE_TRIES = 20
 
@@ -55,6 +57,18 @@ class TabletopGraspEnv(gym.Env):
                 "instruction": spaces.Text(256, charset=INSTRUCTION_CHARSET),
             }
         )
+        self._speech = None
+        if cfg.speech:
+            from s2g_bench.speech.speak import SpeechSampler
+
+            self._speech = SpeechSampler(cfg.voices, cfg.acoustic_condition)
+            self.max_speech_samples = int(round(cfg.max_speech_seconds * SPEECH_RATE))
+            self.observation_space["speech"] = spaces.Box(
+                -1.0, 1.0, (self.max_speech_samples,), np.float32
+            )
+            self.observation_space["speech_length"] = spaces.Box(
+                0, self.max_speech_samples, (), np.int64
+            )
         self.action_space = spaces.Box(
             low=np.array([0, 0, -np.pi / 2, 0, 0], np.float32),
             high=np.array([w - 1, h - 1, np.pi / 2, w, h], np.float32),
@@ -63,6 +77,8 @@ class TabletopGraspEnv(gym.Env):
         self.targets: tuple[str, ...] = ()  # body names, in command order
         self.target_parts: tuple[str, ...] = ()
         self.instruction = ""
+        self.voice, self.acoustic_condition, self.speech_seed = "", "", 0
+        self._speech_obs: tuple[np.ndarray, int] | None = None
         self.step_index = 0
         self.results: list[dict[str, Any]] = []
         self._noise_rng = np.random.default_rng(0)
@@ -110,6 +126,13 @@ class TabletopGraspEnv(gym.Env):
                     break
         else:
             raise RuntimeError("no scene with every object visible in 20 draws; check the camera")
+        self.speech_seed = int(rng.integers(2**31))
+        self._speech_obs = None
+        if self._speech is not None:
+            wave, _, self.voice, self.acoustic_condition = self._speech.speak(
+                self.instruction, self.speech_seed
+            )
+            self._speech_obs = pad_to(np.clip(wave, -1.0, 1.0), self.max_speech_samples)
         self.step_index = 0
         self.results = []
         return self._get_obs(), self._get_info()
@@ -169,7 +192,8 @@ class TabletopGraspEnv(gym.Env):
 
     def all_ground_truth(self) -> list[tuple[str, GroundTruth]]:
         """``(category, ground truth)`` of every object on the table, in layout order."""
-        return [(o.category, gt) for o, gt in zip(self.world.layout.objects, self._ground_truth)]
+        objects = self.world.layout.objects
+        return [(o.category, gt) for o, gt in zip(objects, self._ground_truth, strict=True)]
 
     def _category(self, body_name: str) -> str:
         return next(o.category for o in self.world.layout.objects if o.name == body_name)
@@ -192,12 +216,16 @@ class TabletopGraspEnv(gym.Env):
         rgb, depth = self._render()
         if self.config.camera_noise is not None:
             rgb = self.config.camera_noise.apply(rgb, self._noise_rng)
-        return {
-            "rgb": rgb,
-            "depth": depth,
+        obs = {  # fresh arrays each call: callers may keep or modify what they get
+            "rgb": rgb.copy(),
+            "depth": depth.copy(),
             "intrinsics": self.world.camera().intrinsics,
             "instruction": self.instruction,
         }
+        if self._speech_obs is not None:
+            obs["speech"] = self._speech_obs[0].copy()
+            obs["speech_length"] = np.int64(self._speech_obs[1])
+        return obs
 
     def _get_info(self) -> dict[str, Any]:
         i = min(self.step_index, len(self.targets) - 1)
@@ -209,4 +237,12 @@ class TabletopGraspEnv(gym.Env):
             "target_grasps": gt.rects,
             "target_grasp_parts": gt.parts,
             "objects": [o.category for o in self.world.layout.objects],
+            "voice": self.voice,
+            "acoustic_condition": self.acoustic_condition,
+            "speech_seed": self.speech_seed,
+            # Every object's visible ground truth, by category: rects (K, 5) and part names.
+            "object_grasps": {
+                o.category: (gt.rects, gt.parts)
+                for o, gt in zip(self.world.layout.objects, self._ground_truth, strict=True)
+            },
         }

@@ -23,6 +23,12 @@ class EnvConfig:
         settle_time: Seconds of physics after placing objects, before the first observation.
         hold_time: Seconds a lifted object must stay held before the attempt is scored.
         lift_threshold: Metres above its rest height an object must be held for success.
+        speech: Whether observations carry the spoken instruction (``speech``,
+            ``speech_length``); synthesis costs ~0.25 s per new command (then cached).
+        voices: Voice selection: ``"training"``, ``"unseen"``, ``"all"``, ``"user"`` or names.
+        acoustic_condition: A condition name, a list of names to draw from, or ``"all"``.
+        phrasing: Instruction templates, ``"train"`` or ``"heldout"``.
+        max_speech_seconds: Length the ``speech`` observation is padded to.
     """
 
     width: int = 224
@@ -33,6 +39,11 @@ class EnvConfig:
     settle_time: float = 0.3
     hold_time: float = 0.5
     lift_threshold: float = 0.05
+    speech: bool = True
+    voices: str | tuple[str, ...] = "training"
+    acoustic_condition: str | tuple[str, ...] = "clean"
+    phrasing: str = "train"
+    max_speech_seconds: float = 8.0
 
     def __post_init__(self) -> None:
         if not (16 <= self.width <= 1024 and 16 <= self.height <= 1024):
@@ -76,6 +87,9 @@ def make_config(
         count = (int(num_objects[0]), int(num_objects[1]))
     else:
         raise ConfigError(f"num_objects must be an int or [min, max], got {num_objects!r}")
+    for key in ("voices", "acoustic_condition"):
+        if isinstance(overrides.get(key), list):
+            overrides[key] = tuple(overrides[key])
     known = set(EnvConfig.__dataclass_fields__) - {
         "width",
         "height",

@@ -50,7 +50,9 @@ class MultiObjectEnv(TabletopGraspEnv):
         chosen = [pool[i] for i in order]
         self.targets = tuple(o.name for o in chosen)
         self.target_parts = tuple(o.instance.grasps[0].part for o in chosen)
-        self.instruction = sequence_instruction([o.category for o in chosen], rng)
+        self.instruction = sequence_instruction(
+            [o.category for o in chosen], rng, self.config.phrasing
+        )
 
     def _advance(self, outcome: GraspOutcome) -> bool:
         if outcome.success:

@@ -21,11 +21,15 @@ class SingleObjectEnv(TabletopGraspEnv):
     ## Randomizations
     Per reset (seeded): the number of objects, their categories (from ``object_split``), every
     instance's shape, size, colour and mass, positions and yaws on the table, the target and
-    its part, the instruction's phrasing; the camera noise's draw.
+    its part, the instruction's phrasing; the voice, acoustic condition and speech seed; the
+    camera noise's draw.
 
     ## Observation Space
     ``Dict``: ``rgb`` (H, W, 3) uint8, ``depth`` (H, W) float32 metres, ``intrinsics`` (3, 3)
-    float32 pixels, ``instruction`` text.
+    float32 pixels, ``instruction`` text; with ``speech=True`` (the default) also ``speech``
+    (N,) float32, the instruction spoken at 16 kHz and zero-padded to ``max_speech_seconds``,
+    and ``speech_length`` int64, its valid samples. ``voices`` and ``acoustic_condition``
+    choose who speaks and in which room; ``info`` names the ``voice`` and condition drawn.
 
     ## Action Space
     ``Box(5,)`` float32 ``[cx, cy, angle, width, height]``: centre in pixels, angle in radians
@@ -51,4 +55,4 @@ class SingleObjectEnv(TabletopGraspEnv):
         parts = sorted(set(gt.parts)) or [target.instance.grasps[0].part]
         part = str(parts[int(rng.integers(len(parts)))])
         self.targets, self.target_parts = (target.name,), (part,)
-        self.instruction = single_instruction(target.category, part, rng)
+        self.instruction = single_instruction(target.category, part, rng, self.config.phrasing)

@@ -1,9 +1,11 @@
 """From a grasp rectangle in pixels to a top-down parallel-jaw grasp pose in the world.
 
-The rectangle's centre is lifted with the depth image to the surface point the camera sees; its
-jaw points are cast onto the horizontal plane through that point, which gives the closing axis
-and the opening in metres. The fingers close a little below the seen surface, never lower than
-the table allows.
+The pixels between the jaws (the middle of the rectangle) are lifted with the depth image; the
+highest of them is the top of what the jaws will close on. The centre and jaw pixels are cast
+onto the horizontal plane at that height, which gives the grasp point, the closing axis and the
+opening in metres. Using the top between the jaws rather than the depth at the centre pixel
+matters for hollow objects: across a cup's rim the centre pixel looks into the cup. The fingers
+close a little below that top, never lower than the table allows.
 """
 
 from __future__ import annotations
@@ -17,6 +19,8 @@ from s2g_bench.sim import rectangle
 from s2g_bench.sim.camera import PinholeCamera
 
 DEPTH_BELOW_SURFACE = 0.02  # metres the grasp centre sits below the seen top surface
+TOP_SAMPLES = (9, 3)  # pixels sampled along the opening and across it, inside the jaws
+TOP_SPAN = (0.7, 0.5)  # fraction of the rectangle's width and height they cover
 MIN_ABOVE_TABLE = 0.022  # metres of the grasp centre above the table: pads clear the table
 OPENING_MARGIN = 0.01  # metres the jaws open beyond the rectangle's width
 MIN_OPENING = 0.03  # metres
@@ -30,7 +34,7 @@ class GraspPose:
         position: (3,) where the grasp site closes, metres, world frame.
         axis: (3,) unit horizontal closing direction, world frame.
         opening: Jaw opening before closing, metres.
-        surface: (3,) the surface point seen at the rectangle's centre, metres.
+        surface: (3,) the centre's ray at the height of the top between the jaws, metres.
     """
 
     position: np.ndarray
@@ -79,16 +83,25 @@ def grasp_from_rectangle(
         table_height: z of the table top, metres.
         max_opening: The gripper's widest opening, metres.
     """
-    u, v = int(round(action[0])), int(round(action[1]))
-    window = depth[max(v - 1, 0) : v + 2, max(u - 1, 0) : u + 2]
-    z_cam = float(np.median(window))
-    if not np.isfinite(z_cam) or z_cam <= 0 or z_cam > 5.0:
+    h, w = depth.shape
+    along = rectangle.opening_direction(action[2])
+    across = np.array([-along[1], along[0]])
+    a_off = np.linspace(-0.5, 0.5, TOP_SAMPLES[0]) * TOP_SPAN[0] * max(float(action[3]), 1.0)
+    c_off = np.linspace(-0.5, 0.5, TOP_SAMPLES[1]) * TOP_SPAN[1] * max(float(action[4]), 1.0)
+    grid = action[:2] + a_off[:, None, None] * along + c_off[None, :, None] * across
+    px = np.rint(grid.reshape(-1, 2)).astype(int)
+    px = px[(px[:, 0] >= 0) & (px[:, 0] < w) & (px[:, 1] >= 0) & (px[:, 1] < h)]
+    z_cam = depth[px[:, 1], px[:, 0]].astype(np.float64)
+    valid = np.isfinite(z_cam) & (z_cam > 0) & (z_cam < 5.0)
+    if not valid.any():
         return None
-    surface = camera.deproject(np.array([[action[0], action[1]]]), np.array([z_cam]))[0]
-    direction = rectangle.opening_direction(action[2])
-    half = 0.5 * max(float(action[3]), 1.0) * direction
-    jaws = np.array([action[:2] - half, action[:2] + half])
-    a, b = camera.intersect_plane_z(jaws, float(surface[2]))
+    seen = camera.deproject(px[valid].astype(np.float64), z_cam[valid])  # (N, 3) world
+    top = float(seen[:, 2].max())
+    half = 0.5 * max(float(action[3]), 1.0) * along
+    centre, a, b = camera.intersect_plane_z(
+        np.array([action[:2], action[:2] - half, action[:2] + half]), top
+    )
+    surface = centre
     axis = b - a
     axis[2] = 0.0
     span = float(np.linalg.norm(axis))

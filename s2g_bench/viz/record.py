@@ -14,6 +14,7 @@ def record_oracle_episodes(
     env_id: str, episodes: int, seed: int, out_dir: str | Path, **env_kwargs
 ) -> list[Path]:
     """Runs the ground-truth oracle for ``episodes`` episodes and records each to ``.rrd``."""
+    env_kwargs.setdefault("speech", False)  # the oracle needs no audio
     env = RerunRecorder(gym.make(env_id, **env_kwargs), out_dir)
     try:
         for ep in range(episodes):

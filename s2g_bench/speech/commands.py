@@ -1,0 +1,206 @@
+"""Spoken grasp commands: a grammar over the object library, split into phrasings.
+
+A command names one target ("pick up the banana", "grasp the mug by its handle") or a sequence
+of two ("grasp the bear then the bottle", the paper's multi-object case). Objects are spoken by
+their display name or a synonym, parts by the category's ``grasp_parts``. The templates come in
+two sets: ``train`` phrasings, used to make training data, and ``heldout`` phrasings, kept for
+evaluating generalisation to wordings a policy has never heard.
+
+The categories come from ``assets/objects/categories.json`` (schema
+``{"version": 1, "categories": [{"name", "display_name", "synonyms", "parts", "grasp_parts",
+"split"}, ...]}``); :func:`load_categories` reads it, or pass a list of :class:`Category`.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Literal
+
+import numpy as np
+
+from s2g_bench.errors import ConfigError
+from s2g_bench.paths import asset_path
+
+Phrasing = Literal["train", "heldout"]
+
+# {obj} is an object phrase, {part} one of its grasp parts, {obj2} a second object.
+TEMPLATES: dict[Phrasing, dict[str, tuple[str, ...]]] = {
+    "train": {
+        "object": ("pick up the {obj}", "grasp the {obj}", "grab the {obj}"),
+        "part": (
+            "grasp the {obj} by its {part}",
+            "pick up the {obj} by its {part}",
+            "grab the {obj} by the {part}",
+            "hold the {obj} by its {part}",
+        ),
+        "sequence": ("grasp the {obj} then the {obj2}", "pick up the {obj} and then the {obj2}"),
+    },
+    "heldout": {
+        "object": ("please take the {obj}", "can you lift the {obj}"),
+        "part": ("grasp the {obj} at its {part}", "take hold of the {obj} by the {part}"),
+        "sequence": ("first grab the {obj} and after that the {obj2}",),
+    },
+}
+
+
+@dataclass(frozen=True)
+class Category:
+    """The speech-relevant part of an object category (see ``categories.json``)."""
+
+    name: str  # identifier, e.g. "teddy_bear"
+    display_name: str  # "teddy bear"
+    synonyms: tuple[str, ...] = ()
+    grasp_parts: tuple[str, ...] = ()
+    split: str = "seen"  # "seen" | "unseen" object split
+
+    @property
+    def phrases(self) -> tuple[str, ...]:
+        """Every way to say the object: display name first, then synonyms, no duplicates."""
+        return tuple(dict.fromkeys((self.display_name, *self.synonyms)))
+
+
+def spoken(name: str) -> str:
+    """A part or object identifier as said: ``"ear_cup"`` -> ``"ear cup"``."""
+    return " ".join(name.replace("_", " ").split())
+
+
+def words(phrase: str) -> list[str]:
+    """The words of a phrase as an ASR writes them: ``"felt-tip pen"`` -> felt, tip, pen."""
+    return re.sub(r"[-_]", " ", phrase.lower()).split()
+
+
+@dataclass(frozen=True)
+class Target:
+    category: str  # Category.name
+    part: str | None = None  # a grasp part, or None for "anywhere"
+
+
+@dataclass(frozen=True)
+class Command:
+    """One command: its text and what it asks for."""
+
+    text: str
+    targets: tuple[Target, ...]
+    template: str  # the template it was made from
+    phrasing: Phrasing
+
+
+def load_categories(path: str | Path | None = None) -> list[Category]:
+    """Reads the object library's categories (default ``assets/objects/categories.json``)."""
+    path = Path(path) if path is not None else asset_path("objects", "categories.json")
+    data = json.loads(Path(path).read_text())
+    if not isinstance(data, dict) or "categories" not in data:
+        raise ConfigError(f"{path}: expected an object with a 'categories' list")
+    return [
+        Category(
+            name=c["name"],
+            display_name=c.get("display_name", c["name"].replace("_", " ")),
+            synonyms=tuple(c.get("synonyms", ())),
+            grasp_parts=tuple(c.get("grasp_parts", c.get("parts", ()))),
+            split=c.get("split", "seen"),
+        )
+        for c in data["categories"]
+    ]
+
+
+def _pick(rng: np.random.Generator, items: Sequence[str]) -> str:
+    return items[int(rng.integers(len(items)))]
+
+
+def sample_command(
+    rng: np.random.Generator,
+    categories: Sequence[Category],
+    *,
+    phrasing: Phrasing = "train",
+    kind: Literal["object", "part", "sequence"] | None = None,
+) -> Command:
+    """Draws one command.
+
+    Args:
+        rng: the random generator (the only source of randomness).
+        categories: the objects that may be named.
+        phrasing: ``"train"`` or ``"heldout"`` templates.
+        kind: ``"object"``, ``"part"`` or ``"sequence"``; None draws object 30%, part 50%,
+            sequence 20% (part only where the category has grasp parts).
+    """
+    if phrasing not in TEMPLATES:
+        raise ConfigError(f"phrasing must be 'train' or 'heldout', got {phrasing!r}")
+    if not categories:
+        raise ConfigError("no categories to make commands from")
+    if kind is None:
+        kind = ("object", "part", "sequence")[int(rng.choice(3, p=[0.3, 0.5, 0.2]))]
+    if kind == "sequence" and len(categories) < 2:
+        kind = "object"
+    first = categories[int(rng.integers(len(categories)))]
+    if kind == "part" and not first.grasp_parts:
+        kind = "object"
+    template = _pick(rng, TEMPLATES[phrasing][kind])
+    obj = _pick(rng, first.phrases)
+    if kind == "part":
+        part = _pick(rng, first.grasp_parts)
+        text = template.format(obj=obj, part=spoken(part))
+        return Command(text, (Target(first.name, part),), template, phrasing)
+    if kind == "sequence":
+        others = [c for c in categories if c.name != first.name]
+        second = others[int(rng.integers(len(others)))]
+        text = template.format(obj=obj, obj2=_pick(rng, second.phrases))
+        return Command(text, (Target(first.name), Target(second.name)), template, phrasing)
+    return Command(template.format(obj=obj), (Target(first.name),), template, phrasing)
+
+
+def sample_commands(
+    n: int,
+    seed: int,
+    categories: Sequence[Category],
+    *,
+    phrasing: Phrasing = "train",
+) -> list[Command]:
+    """``n`` commands drawn with ``np.random.default_rng(seed)``."""
+    rng = np.random.default_rng(seed)
+    return [sample_command(rng, categories, phrasing=phrasing) for _ in range(n)]
+
+
+def vocabulary(categories: Sequence[Category]) -> list[str]:
+    """Every word any template can produce, sorted (for ASR prompts and dictionaries)."""
+    out: set[str] = set()
+    for groups in TEMPLATES.values():
+        for templates in groups.values():
+            for t in templates:
+                out.update(w for w in t.split() if not w.startswith("{"))
+    for c in categories:
+        for phrase in (*c.phrases, *c.grasp_parts):
+            out.update(words(phrase))
+    return sorted(out)
+
+
+def jsgf_grammar(categories: Sequence[Category], name: str = "commands") -> str:
+    """A JSGF grammar accepting exactly the commands of every template and category."""
+
+    def alt(items: Sequence[str]) -> str:
+        return "(" + " | ".join(dict.fromkeys(items)) + ")"
+
+    def said(items: Sequence[str]) -> list[str]:
+        return [" ".join(words(i)) for i in items]
+
+    lines = [f"#JSGF V1.0;\ngrammar {name};"]
+    for c in categories:
+        lines.append(f"<o_{c.name}> = {alt(said(c.phrases))};")
+        if c.grasp_parts:
+            lines.append(f"<p_{c.name}> = {alt(said(c.grasp_parts))};")
+    objects = alt([f"<o_{c.name}>" for c in categories])
+    rules = []
+    for groups in TEMPLATES.values():
+        rules += [t.replace("{obj}", objects) for t in groups["object"]]
+        rules += [t.replace("{obj}", objects).replace("{obj2}", objects) for t in groups["sequence"]]
+        for t in groups["part"]:
+            pre, rest = t.split("{obj}")
+            mid, post = rest.split("{part}")
+            body = [f"<o_{c.name}>{mid}<p_{c.name}>" for c in categories if c.grasp_parts]
+            if body:
+                rules.append(f"{pre}{alt(body)}{post}")
+    lines.append(f"public <command> = {alt([' '.join(r.split()) for r in rules])};")
+    return "\n".join(lines) + "\n"

@@ -1,0 +1,67 @@
+"""Whisper tiny.en and pocketsphinx on real synthesized commands; bad audio stops before a model."""
+
+import numpy as np
+import pytest
+
+from s2g_bench.errors import AssetError, AudioError, ConfigError
+from s2g_bench.speech.asr import compound_map, get_transcriber, normalize_text, word_error_rate
+from s2g_bench.speech.commands import Category, load_categories
+from s2g_bench.speech.speak import speak_command
+
+FALLBACK = [
+    Category("mug", "mug", ("coffee mug",), ("handle", "body")),
+    Category("teddy_bear", "teddy bear", ("bear",), ("head",)),
+    Category("banana", "banana"),
+    Category("bottle", "bottle", (), ("neck", "cap")),
+    Category("toothbrush", "toothbrush", ("tooth brush",), ("handle",)),
+]
+COMMANDS = ["grasp the mug by its handle", "pick up the banana", "grasp the bear then the bottle"]
+
+
+def categories() -> list[Category]:
+    try:
+        return load_categories()
+    except AssetError:
+        return FALLBACK
+
+
+def test_wer_against_an_independent_count():
+    assert word_error_rate(["a b c d"], ["a x c"]) == pytest.approx(2 / 4)  # 1 sub + 1 del
+    assert word_error_rate(["grasp the mug"], ["Grasp the mug."]) == 0.0
+    assert word_error_rate(["a b"], ["a b c d"]) == pytest.approx(1.0)  # 2 insertions
+    comp = compound_map(FALLBACK)
+    assert comp == {"tooth brush": "toothbrush"}
+    assert word_error_rate(["pick up the tooth brush"], ["Pick up the toothbrush."], comp) == 0.0
+    assert normalize_text("Felt-tip pen!") == "felt tip pen"
+    with pytest.raises(ConfigError):
+        word_error_rate(["a"], [])
+
+
+@pytest.mark.parametrize("asr", ["whisper", "whisper_noprompt", "pocketsphinx"])
+def test_asr_transcribes_the_training_voice(asr):
+    cats = categories()
+    model = get_transcriber(asr, cats)
+    clips = [speak_command(t, "joe", "clean", seed=i)[0] for i, t in enumerate(COMMANDS)]
+    hyps = [model.transcribe(c) for c in clips]
+    assert word_error_rate(COMMANDS, hyps, compound_map(cats)) <= 0.15, hyps
+
+
+def test_asr_rejects_bad_audio_before_the_model():
+    model = get_transcriber("whisper", None)
+    for bad in (np.zeros(16000, np.float32), np.full(16000, np.nan, np.float32), np.zeros(0, np.float32)):
+        with pytest.raises(AudioError):
+            model.transcribe(bad)
+    stereo_44k = np.stack([speak_command(COMMANDS[1], "joe")[0]] * 2, axis=1)
+    from s2g_bench.speech.audio import resample
+
+    stereo_44k = np.stack([resample(stereo_44k[:, 0], 16000, 44100)] * 2, axis=1)
+    assert "banana" in normalize_text(model.transcribe(stereo_44k, 44100))  # converted, then heard
+    with pytest.raises(ConfigError, match="unknown ASR"):
+        get_transcriber("sphinx3")
+
+
+def test_pocketsphinx_grammar_only_answers_commands():
+    model = get_transcriber("pocketsphinx", FALLBACK)
+    noise = np.random.default_rng(0).standard_normal(16000).astype(np.float32) * 0.1
+    text = model.transcribe(noise)
+    assert text == "" or text.split()[0] in {"grasp", "pick", "grab", "hold", "please", "can", "first", "take"}

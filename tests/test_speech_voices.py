@@ -1,0 +1,134 @@
+"""The voice bank: sets, determinism bit for bit, user voices."""
+
+import hashlib
+import json
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from s2g_bench.errors import AudioError, ConfigError, UnknownObjectError
+from s2g_bench.speech import tts_espeak, voices
+from s2g_bench.speech.audio import save_wav
+from s2g_bench.speech.speak import SpeechSampler, pad_to, speak_command
+from s2g_bench.speech.tts_espeak import EspeakParams
+from s2g_bench.speech.tts_piper import PiperParams, get_engine
+from s2g_bench.speech.user_voices import add_command_voice, add_folder_voice, folder_texts, load_voice_file
+
+TEXT = "grasp the mug by its handle"
+
+
+def test_voice_sets():
+    assert voices.resolve_voices("training") == ("joe",)
+    unseen = voices.resolve_voices("unseen")
+    assert len(unseen) >= 7 and "joe" not in unseen
+    assert sum(voices.get_voice(v).engine == "piper" for v in unseen) >= 3
+    assert sum(voices.get_voice(v).engine == "espeak" for v in unseen) >= 3
+    assert set(voices.resolve_voices("all")) >= {"joe", *unseen}
+    assert voices.resolve_voices(["joe_deep", "joe"]) == ("joe_deep", "joe")
+    assert voices.resolve_voices("espeak_us_m3") == ("espeak_us_m3",)
+    with pytest.raises(UnknownObjectError, match="nobody"):
+        voices.resolve_voices(["joe", "nobody"])
+    with pytest.raises(ConfigError):
+        voices.resolve_voices([])
+
+
+def test_piper_is_reproducible_from_its_seed_alone():
+    engine = get_engine()
+    a = engine.synthesize(TEXT, PiperParams(), seed=5)
+    engine.synthesize("something else first", PiperParams(), seed=1)  # advances no hidden state
+    b = engine.synthesize(TEXT, PiperParams(), seed=5)
+    c = engine.synthesize(TEXT, PiperParams(), seed=6)
+    assert a.dtype == np.float32 and np.array_equal(a, b)
+    assert not np.array_equal(a[: len(c)], c[: len(a)])  # the seed matters
+    assert 1.0 < len(a) / engine.sample_rate < 3.5
+
+
+def test_espeak_is_reproducible_across_calls():
+    p = EspeakParams(voice="en-us+m3", rate=150)
+    a, b = tts_espeak.synthesize(TEXT, p), tts_espeak.synthesize(TEXT, p)
+    assert np.array_equal(a, b) and len(a) > tts_espeak.SAMPLE_RATE
+    with pytest.raises(Exception, match="voice"):
+        tts_espeak.synthesize(TEXT, EspeakParams(voice="xx-nowhere"))
+
+
+def test_every_builtin_voice_speaks_16k():
+    for name in voices.list_voices():
+        if voices.get_voice(name).split == "user":
+            continue
+        x = voices.synthesize("pick up the banana", name, seed=0)
+        assert x.dtype == np.float32 and x.ndim == 1
+        assert 0.5 < len(x) / 16000 < 4.0, name
+        assert abs(float(np.max(np.abs(x))) - voices.LEVEL) < 1e-6
+
+
+def _digest(x: np.ndarray) -> str:
+    return hashlib.sha256(np.ascontiguousarray(x, dtype=np.float32).tobytes()).hexdigest()
+
+
+@pytest.mark.parametrize("voice", ["joe", "joe_bright", "espeak_gb_f2"])
+def test_speak_command_is_bit_for_bit_across_processes(voice, tmp_path):
+    """Same text, voice, condition, seed: the same samples, in a fresh process with an empty cache."""
+    wave, rate = speak_command(TEXT, voice, "babble", seed=11)
+    assert rate == 16000 and wave.dtype == np.float32
+    again, _ = speak_command(TEXT, voice, "babble", seed=11)
+    assert np.array_equal(wave, again)
+    code = (
+        "import hashlib, numpy as np; from s2g_bench.speech.speak import speak_command; "
+        f"w, _ = speak_command({TEXT!r}, {voice!r}, 'babble', 11); "
+        "print(hashlib.sha256(np.ascontiguousarray(w, dtype=np.float32).tobytes()).hexdigest())"
+    )
+    env = {**os.environ, "S2G_CACHE": str(tmp_path)}
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == _digest(wave)
+    other, _ = speak_command(TEXT, voice, "babble", seed=12)
+    assert _digest(other) != _digest(wave)
+
+
+def test_sampler_and_padding():
+    sampler = SpeechSampler("unseen", "all")
+    assert sampler.draw(3) == sampler.draw(3)
+    drawn = {sampler.draw(s) for s in range(60)}
+    assert len({v for v, _ in drawn}) > 4 and len({c for _, c in drawn}) == 5
+    padded, n = pad_to(np.ones(10, np.float32), 16)
+    assert n == 10 and padded.shape == (16,) and padded[10:].sum() == 0
+    with pytest.raises(AudioError):
+        pad_to(np.ones(20, np.float32), 16)
+
+
+def test_command_voice(tmp_path):
+    script = tmp_path / "tts.py"
+    script.write_text(
+        "import sys, numpy as np, soundfile as sf\n"
+        "text, out = sys.argv[1], sys.argv[2]\n"
+        "t = np.arange(int(0.1 * len(text) * 8000)) / 8000\n"
+        "sf.write(out, 0.3 * np.sin(2 * np.pi * 300 * t), 8000)\n"
+    )
+    voice = add_command_voice("test_cmd", f"{sys.executable} {script} {{text}} {{out}}", replace=True)
+    x = voices.synthesize("pick up the mug; rm -rf /", voice.name)  # one argv item, no shell
+    assert abs(len(x) - 0.1 * 25 * 16000) < 200 and voice.split == "user"
+    assert "test_cmd" in voices.resolve_voices("user")
+    bad = add_command_voice("test_bad", f"{sys.executable} -c pass {{text}} {{out}}", replace=True)
+    with pytest.raises(AudioError, match="without"):
+        voices.synthesize("pick up the fork", bad)
+    with pytest.raises(ConfigError, match="placeholders"):
+        add_command_voice("test_nope", "say {text}")
+
+
+def test_folder_voice_and_voice_file(tmp_path):
+    rec = tmp_path / "rec"
+    rec.mkdir()
+    x = (0.4 * np.sin(np.arange(24000) / 24000 * 2 * np.pi * 200)).astype(np.float32)
+    save_wav(rec / "Grasp_the_mug_by_its_handle.wav", np.stack([x, x], 1), 24000)  # stereo, 24 kHz
+    assert folder_texts(rec) == [TEXT]
+    add_folder_voice("test_rec", rec, replace=True)
+    wave, rate = speak_command("grasp the mug by its handle!", "test_rec", "clean")
+    assert rate == 16000 and abs(len(wave) - 16000) <= 1
+    with pytest.raises(AudioError, match="no recording"):
+        speak_command("pick up the banana", "test_rec")
+    (tmp_path / "voices.json").write_text(json.dumps({"voices": [{"name": "test_file", "folder": "rec"}]}))
+    assert [v.name for v in load_voice_file(tmp_path / "voices.json")] == ["test_file"]
+    with pytest.raises(ConfigError):
+        add_folder_voice("test_empty", tmp_path / "missing")
