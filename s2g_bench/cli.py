@@ -62,20 +62,25 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default="recordings")
     p.set_defaults(func=_cmd_record)
 
-    try:
-        from s2g_bench.speech.cli import add_subcommands
-    except ImportError:
-        pass
-    else:
-        add_subcommands(sub)
+    from s2g_bench.data.cli import add_subcommands as add_data
+    from s2g_bench.speech.cli import add_subcommands as add_speech
+    from s2g_bench.train.cli import add_subcommands as add_train
+
+    for add in (add_speech, add_data, add_train):
+        add(sub)
     return parser
 
 
 def main(argv: list[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
     import s2g_bench  # noqa: F401  (sets MUJOCO_GL and registers the envs)
+    from s2g_bench.errors import S2GError
 
-    return int(args.func(args) or 0)
+    args = build_parser().parse_args(argv)
+    try:
+        return int(args.func(args) or 0)
+    except S2GError as exc:  # the package's own errors say what is wrong: no traceback
+        print(f"s2g-bench {args.command}: error: {exc}", file=sys.stderr)
+        return 2
 
 
 if __name__ == "__main__":

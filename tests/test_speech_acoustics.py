@@ -5,7 +5,15 @@ import pytest
 
 from s2g_bench.errors import UnknownObjectError
 from s2g_bench.speech import acoustics, noise, voices
-from s2g_bench.speech.acoustics import CONDITIONS, Augmenter, Condition, apply, apply_seeded, snr_db, speech_power
+from s2g_bench.speech.acoustics import (
+    CONDITIONS,
+    Augmenter,
+    Condition,
+    apply,
+    apply_seeded,
+    snr_db,
+    speech_power,
+)
 from s2g_bench.speech.rooms import RoomSpec, simulate
 
 RATE = 16_000
@@ -75,7 +83,9 @@ def test_noise_kinds_have_unit_rms_and_their_character():
     rng = np.random.default_rng(0)
     x = noise.stationary(rng, RATE, hum=False)
     spectrum = np.abs(np.fft.rfft(x)) ** 2
-    assert abs(np.std(x) - 1) < 1e-3 and spectrum[50:500].mean() > spectrum[5000:7000].mean()  # coloured
+    assert (
+        abs(np.std(x) - 1) < 1e-3 and spectrum[50:500].mean() > spectrum[5000:7000].mean()
+    )  # coloured
     for kind in (noise.music, noise.television, noise.talker):
         y = kind(rng, RATE)
         assert y.shape == (RATE,) and np.all(np.isfinite(y))
@@ -87,4 +97,7 @@ def test_augmenter_is_on_the_fly_from_the_train_bank(clean):
     a, b = aug(clean), aug(clean)
     assert not np.array_equal(a[:2000], b[:2000])  # a new draw each call
     assert Augmenter(seed=0, p_clean=1.0)(clean).tolist() == clean.tolist()
-    assert acoustics.room_bank("stationary", "train").size > acoustics.room_bank("stationary", "eval").size
+    assert (
+        acoustics.room_bank("stationary", "train").size
+        > acoustics.room_bank("stationary", "eval").size
+    )

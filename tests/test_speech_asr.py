@@ -48,7 +48,11 @@ def test_asr_transcribes_the_training_voice(asr):
 
 def test_asr_rejects_bad_audio_before_the_model():
     model = get_transcriber("whisper", None)
-    for bad in (np.zeros(16000, np.float32), np.full(16000, np.nan, np.float32), np.zeros(0, np.float32)):
+    for bad in (
+        np.zeros(16000, np.float32),
+        np.full(16000, np.nan, np.float32),
+        np.zeros(0, np.float32),
+    ):
         with pytest.raises(AudioError):
             model.transcribe(bad)
     stereo_44k = np.stack([speak_command(COMMANDS[1], "joe")[0]] * 2, axis=1)
@@ -64,4 +68,13 @@ def test_pocketsphinx_grammar_only_answers_commands():
     model = get_transcriber("pocketsphinx", FALLBACK)
     noise = np.random.default_rng(0).standard_normal(16000).astype(np.float32) * 0.1
     text = model.transcribe(noise)
-    assert text == "" or text.split()[0] in {"grasp", "pick", "grab", "hold", "please", "can", "first", "take"}
+    assert text == "" or text.split()[0] in {
+        "grasp",
+        "pick",
+        "grab",
+        "hold",
+        "please",
+        "can",
+        "first",
+        "take",
+    }

@@ -66,7 +66,12 @@ def test_resampling_keeps_frequency_and_level():
 
 
 def test_int16_rounds_and_wav_round_trips(tmp_path):
-    assert to_int16(np.array([0.4 / 32767, 0.6 / 32767, -0.6 / 32767, 2.0]))[:4].tolist() == [0, 1, -1, 32767]
+    assert to_int16(np.array([0.4 / 32767, 0.6 / 32767, -0.6 / 32767, 2.0]))[:4].tolist() == [
+        0,
+        1,
+        -1,
+        32767,
+    ]
     x = tone(0.5)
     save_wav(tmp_path / "a.wav", x)
     np.testing.assert_allclose(load_wav(tmp_path / "a.wav"), x, atol=1 / 32767)

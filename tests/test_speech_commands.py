@@ -43,7 +43,12 @@ def test_commands_are_reproducible_and_well_formed():
     names = {c.name: c for c in cats}
     kinds = set()
     for cmd in a:
-        assert cmd.template in TEMPLATES["train"]["object"] + TEMPLATES["train"]["part"] + TEMPLATES["train"]["sequence"]
+        assert (
+            cmd.template
+            in TEMPLATES["train"]["object"]
+            + TEMPLATES["train"]["part"]
+            + TEMPLATES["train"]["sequence"]
+        )
         for t in cmd.targets:
             assert t.category in names
             if t.part is not None:

@@ -14,7 +14,9 @@ from s2g_bench.speech.whisper_encoder import WhisperSpeechEncoder, get_encoder, 
 
 @pytest.fixture(scope="module")
 def clip() -> np.ndarray:
-    return speak_command("pick up the water bottle and then the teddy bear", "joe", "clean", seed=2)[0]
+    return speak_command(
+        "pick up the water bottle and then the teddy bear", "joe", "clean", seed=2
+    )[0]
 
 
 @pytest.fixture(scope="module")
@@ -25,7 +27,9 @@ def padded_reference(clip):
     from faster_whisper.feature_extractor import FeatureExtractor
 
     features = FeatureExtractor()(clip)
-    model = ctranslate2.models.Whisper(str(model_dir()), device="cpu", compute_type="float32", intra_threads=2)
+    model = ctranslate2.models.Whisper(
+        str(model_dir()), device="cpu", compute_type="float32", intra_threads=2
+    )
     padded = pad_or_trim(features)[None].astype(np.float32)
     out = np.array(model.encode(ctranslate2.StorageView.from_array(padded), to_cpu=True))
     return features, padded, out  # (80, T), (1, 80, 3000), (1, 1500, 384)
@@ -40,7 +44,10 @@ def test_ct2_reader_finds_the_encoder():
     v = read_variables(model_dir() / "model.bin", prefix="encoder/")
     assert v["encoder/conv1/weight"].shape == (384, 80, 3)
     assert v["encoder/position_encodings/encodings"].shape == (1500, 384)
-    assert sum(k.split("/")[1].startswith("layer_") and k.split("/")[1] != "layer_norm" for k in v) == 4 * 12
+    assert (
+        sum(k.split("/")[1].startswith("layer_") and k.split("/")[1] != "layer_norm" for k in v)
+        == 4 * 12
+    )
 
 
 def test_features_and_padded_encoding_match_ctranslate2(clip, padded_reference):
@@ -70,8 +77,12 @@ def test_tokens_pool_the_frames():
     tokens = pool_tokens(frames, 4)
     assert tokens.shape == (5, 384)
     assert tokens[0, 0] == pytest.approx(19.5)  # [SUMMARY]: the mean
-    assert tokens[1:, 0].tolist() == pytest.approx([4.5, 14.5, 24.5, 34.5])  # [UTTER]: segment means
-    assert get_encoder(k=3)(np.random.default_rng(0).standard_normal(16000).astype(np.float32) * 0.1).shape == (4, 384)
+    assert tokens[1:, 0].tolist() == pytest.approx(
+        [4.5, 14.5, 24.5, 34.5]
+    )  # [UTTER]: segment means
+    assert get_encoder(k=3)(
+        np.random.default_rng(0).standard_normal(16000).astype(np.float32) * 0.1
+    ).shape == (4, 384)
 
 
 def test_encoder_takes_at_most_a_third_of_transcription(clip):

@@ -15,7 +15,12 @@ from s2g_bench.speech.audio import save_wav
 from s2g_bench.speech.speak import SpeechSampler, pad_to, speak_command
 from s2g_bench.speech.tts_espeak import EspeakParams
 from s2g_bench.speech.tts_piper import PiperParams, get_engine
-from s2g_bench.speech.user_voices import add_command_voice, add_folder_voice, folder_texts, load_voice_file
+from s2g_bench.speech.user_voices import (
+    add_command_voice,
+    add_folder_voice,
+    folder_texts,
+    load_voice_file,
+)
 
 TEXT = "grasp the mug by its handle"
 
@@ -81,7 +86,9 @@ def test_speak_command_is_bit_for_bit_across_processes(voice, tmp_path):
         "print(hashlib.sha256(np.ascontiguousarray(w, dtype=np.float32).tobytes()).hexdigest())"
     )
     env = {**os.environ, "S2G_CACHE": str(tmp_path)}
-    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
+    out = subprocess.run(
+        [sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True
+    )
     assert out.stdout.strip() == _digest(wave)
     other, _ = speak_command(TEXT, voice, "babble", seed=12)
     assert _digest(other) != _digest(wave)
@@ -106,7 +113,9 @@ def test_command_voice(tmp_path):
         "t = np.arange(int(0.1 * len(text) * 8000)) / 8000\n"
         "sf.write(out, 0.3 * np.sin(2 * np.pi * 300 * t), 8000)\n"
     )
-    voice = add_command_voice("test_cmd", f"{sys.executable} {script} {{text}} {{out}}", replace=True)
+    voice = add_command_voice(
+        "test_cmd", f"{sys.executable} {script} {{text}} {{out}}", replace=True
+    )
     x = voices.synthesize("pick up the mug; rm -rf /", voice.name)  # one argv item, no shell
     assert abs(len(x) - 0.1 * 25 * 16000) < 200 and voice.split == "user"
     assert "test_cmd" in voices.resolve_voices("user")
@@ -128,7 +137,9 @@ def test_folder_voice_and_voice_file(tmp_path):
     assert rate == 16000 and abs(len(wave) - 16000) <= 1
     with pytest.raises(AudioError, match="no recording"):
         speak_command("pick up the banana", "test_rec")
-    (tmp_path / "voices.json").write_text(json.dumps({"voices": [{"name": "test_file", "folder": "rec"}]}))
+    (tmp_path / "voices.json").write_text(
+        json.dumps({"voices": [{"name": "test_file", "folder": "rec"}]})
+    )
     assert [v.name for v in load_voice_file(tmp_path / "voices.json")] == ["test_file"]
     with pytest.raises(ConfigError):
         add_folder_voice("test_empty", tmp_path / "missing")

@@ -47,12 +47,16 @@ def _area(poly: Sequence[np.ndarray]) -> float:
     if len(poly) < 3:
         return 0.0
     p = np.asarray(poly)
-    return 0.5 * abs(float(np.dot(p[:, 0], np.roll(p[:, 1], -1)) - np.dot(p[:, 1], np.roll(p[:, 0], -1))))
+    return 0.5 * abs(
+        float(np.dot(p[:, 0], np.roll(p[:, 1], -1)) - np.dot(p[:, 1], np.roll(p[:, 0], -1)))
+    )
 
 
 def _oriented(poly: np.ndarray) -> np.ndarray:
     """Counter-clockwise in the (x, y) plane, the orientation :func:`_clip` expects."""
-    signed = np.dot(poly[:, 0], np.roll(poly[:, 1], -1)) - np.dot(poly[:, 1], np.roll(poly[:, 0], -1))
+    signed = np.dot(poly[:, 0], np.roll(poly[:, 1], -1)) - np.dot(
+        poly[:, 1], np.roll(poly[:, 0], -1)
+    )
     return poly if signed > 0 else poly[::-1]
 
 
@@ -75,7 +79,10 @@ def grasp_success(pred: np.ndarray, gts: np.ndarray) -> bool:
     pred = np.asarray(pred, np.float64)
     gts = np.asarray(gts, np.float64).reshape(-1, 5)
     for gt in gts:
-        if angle_difference(pred[2], gt[2]) <= ANGLE_THRESHOLD and rect_iou(pred, gt) > IOU_THRESHOLD:
+        if (
+            angle_difference(pred[2], gt[2]) <= ANGLE_THRESHOLD
+            and rect_iou(pred, gt) > IOU_THRESHOLD
+        ):
             return True
     return False
 

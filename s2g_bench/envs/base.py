@@ -224,7 +224,7 @@ class TabletopGraspEnv(gym.Env):
         }
         if self._speech_obs is not None:
             obs["speech"] = self._speech_obs[0].copy()
-            obs["speech_length"] = np.int64(self._speech_obs[1])
+            obs["speech_length"] = np.array(self._speech_obs[1], np.int64)
         return obs
 
     def _get_info(self) -> dict[str, Any]:

@@ -63,20 +63,28 @@ CONDITIONS: dict[str, Condition] = {
     for c in (
         Condition("clean", "no room, no noise", None, None),
         Condition(
-            "stationary", "small office, fan/HVAC noise",
-            RoomSpec((3.0, 2.5, 2.4), (5.0, 4.5, 3.0), (0.2, 0.4), (0.5, 1.2)), "stationary",
+            "stationary",
+            "small office, fan/HVAC noise",
+            RoomSpec((3.0, 2.5, 2.4), (5.0, 4.5, 3.0), (0.2, 0.4), (0.5, 1.2)),
+            "stationary",
         ),
         Condition(
-            "reverberant", "large reverberant room, talker further away, stationary noise",
-            RoomSpec((6.0, 5.0, 2.8), (10.0, 8.0, 3.5), (0.4, 0.7), (1.0, 2.0)), "stationary",
+            "reverberant",
+            "large reverberant room, talker further away, stationary noise",
+            RoomSpec((6.0, 5.0, 2.8), (10.0, 8.0, 3.5), (0.4, 0.7), (1.0, 2.0)),
+            "stationary",
         ),
         Condition(
-            "babble", "canteen, a crowd of 24 talkers around the room",
-            RoomSpec((6.0, 5.0, 2.7), (10.0, 8.0, 3.5), (0.3, 0.5), (0.8, 1.5)), "babble",
+            "babble",
+            "canteen, a crowd of 24 talkers around the room",
+            RoomSpec((6.0, 5.0, 2.7), (10.0, 8.0, 3.5), (0.3, 0.5), (0.8, 1.5)),
+            "babble",
         ),
         Condition(
-            "point_source", "living room, a TV (music and a voice) elsewhere in the room",
-            RoomSpec((4.0, 3.5, 2.5), (7.0, 5.5, 3.0), (0.3, 0.5), (0.8, 1.5)), "television",
+            "point_source",
+            "living room, a TV (music and a voice) elsewhere in the room",
+            RoomSpec((4.0, 3.5, 2.5), (7.0, 5.5, 3.0), (0.3, 0.5), (0.8, 1.5)),
+            "television",
         ),
     )
 }
@@ -88,7 +96,9 @@ def get_condition(name: str) -> Condition:
     try:
         return CONDITIONS[name]
     except KeyError:
-        raise UnknownObjectError(f"unknown condition {name!r}; known: {', '.join(CONDITIONS)}") from None
+        raise UnknownObjectError(
+            f"unknown condition {name!r}; known: {', '.join(CONDITIONS)}"
+        ) from None
 
 
 def room_bank(condition: str, bank: str = "eval", size: int | None = None) -> RoomBank:
@@ -106,7 +116,9 @@ def room_bank(condition: str, bank: str = "eval", size: int | None = None) -> Ro
 def speech_power(x: np.ndarray, floor_db: float = 30.0) -> float:
     """Mean power over the active frames of ``x`` (within ``floor_db`` of the loudest frame)."""
     n = max(len(x) // FRAME, 1)
-    frames = np.asarray(x[: n * FRAME], dtype=np.float64).reshape(n, -1) if len(x) >= FRAME else x[None]
+    frames = (
+        np.asarray(x[: n * FRAME], dtype=np.float64).reshape(n, -1) if len(x) >= FRAME else x[None]
+    )
     energy = np.mean(frames**2, axis=1)
     active = energy >= energy.max() * 10 ** (-floor_db / 10)
     return float(np.mean(energy[active]))
@@ -114,7 +126,9 @@ def speech_power(x: np.ndarray, floor_db: float = 30.0) -> float:
 
 def snr_db(speech: np.ndarray, noise: np.ndarray) -> float:
     """SNR in dB of speech (over its active frames) to noise (over all of it)."""
-    return 10 * np.log10(speech_power(speech) / max(float(np.mean(np.asarray(noise, np.float64) ** 2)), 1e-20))
+    return 10 * np.log10(
+        speech_power(speech) / max(float(np.mean(np.asarray(noise, np.float64) ** 2)), 1e-20)
+    )
 
 
 def apply(
@@ -154,12 +168,18 @@ def apply(
             noise = noise_lib.babble(rng, n, room.others if room is not None else np.ones((1, 1)))
         elif c.noise in ("talker", "music", "television"):
             source = room.others[0] if room is not None else np.ones(1)
-            make = {"talker": noise_lib.talker, "music": noise_lib.music, "television": noise_lib.television}[c.noise]
+            make = {
+                "talker": noise_lib.talker,
+                "music": noise_lib.music,
+                "television": noise_lib.television,
+            }[c.noise]
             noise = fftconvolve(make(rng, n), source)[:n]
         else:
             raise ConfigError(f"unknown noise kind {c.noise!r}")
         target = c.snr_db if snr is None else snr
-        alpha = np.sqrt(speech_power(y) / (np.mean(noise.astype(np.float64) ** 2) * 10 ** (target / 10)))
+        alpha = np.sqrt(
+            speech_power(y) / (np.mean(noise.astype(np.float64) ** 2) * 10 ** (target / 10))
+        )
         y = y + alpha * noise
     peak = float(np.max(np.abs(y)))
     return (y * (PEAK / peak)).astype(np.float32)

@@ -3,13 +3,13 @@
 =====================  ==============================================================
 name                   what
 =====================  ==============================================================
-``whisper``            Whisper tiny.en (int8), with the command vocabulary as prompt
+``whisper``            Whisper tiny.en (int8), prompted with example commands and object names
 ``whisper_noprompt``   the same without a prompt
 ``pocketsphinx``       pocketsphinx with a JSGF grammar of the exact commands
 ``pocketsphinx_lm``    pocketsphinx with its general US English language model
 =====================  ==============================================================
 
-The vocabulary prompt and the grammar need the object categories; without them (``None``)
+The prompt and the grammar need the object categories; without them (``None``)
 ``whisper`` and ``pocketsphinx`` fall back to their unprompted / language-model forms.
 """
 
@@ -45,7 +45,11 @@ def _load(name: str, categories: tuple[Category, ...] | None) -> Transcriber:
     if name.startswith("whisper"):
         from s2g_bench.speech.whisper_ct2 import DecodeOptions, WhisperASR, command_prompt
 
-        prompt = command_prompt(vocabulary(categories)) if name == "whisper" and categories else None
+        prompt = (
+            command_prompt([c.display_name for c in categories])
+            if name == "whisper" and categories
+            else None
+        )
         return WhisperASR("int8", options=DecodeOptions(initial_prompt=prompt))
     from s2g_bench.speech.pocketsphinx_asr import PocketsphinxASR
 
@@ -71,9 +75,14 @@ def normalize_text(text: str, compounds: Mapping[str, str] | None = None) -> str
     return text
 
 
-def word_errors(reference: str, hypothesis: str, compounds: Mapping[str, str] | None = None) -> tuple[int, int]:
+def word_errors(
+    reference: str, hypothesis: str, compounds: Mapping[str, str] | None = None
+) -> tuple[int, int]:
     """(word edits by Levenshtein distance, reference words), on normalised text."""
-    r, h = normalize_text(reference, compounds).split(), normalize_text(hypothesis, compounds).split()
+    r, h = (
+        normalize_text(reference, compounds).split(),
+        normalize_text(hypothesis, compounds).split(),
+    )
     row = list(range(len(h) + 1))
     for i, rw in enumerate(r, 1):
         prev, row[0] = row[0], i

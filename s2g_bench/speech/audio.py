@@ -117,12 +117,16 @@ def prepare(
         raise AudioError(f"sample rate must be an integer in 4000..384000 Hz, got {sample_rate!r}")
     x = _to_mono(_to_float(x))
     if not np.all(np.isfinite(x)):
-        raise AudioError(f"audio holds non-finite samples (NaN or inf): {int(np.sum(~np.isfinite(x)))}")
+        raise AudioError(
+            f"audio holds non-finite samples (NaN or inf): {int(np.sum(~np.isfinite(x)))}"
+        )
     seconds = x.shape[0] / sample_rate
     if seconds > max_seconds:
         raise AudioError(f"audio is too long: {seconds:.1f} s > {max_seconds:.1f} s")
     if seconds < MIN_SECONDS:
-        raise AudioError(f"audio is too short: {seconds * 1000:.0f} ms < {MIN_SECONDS * 1000:.0f} ms")
+        raise AudioError(
+            f"audio is too short: {seconds * 1000:.0f} ms < {MIN_SECONDS * 1000:.0f} ms"
+        )
     peak = float(np.max(np.abs(x)))
     if peak < SILENCE_PEAK:
         raise AudioError(f"audio is silent (peak {peak:.2e} below {SILENCE_PEAK:.0e})")
@@ -130,7 +134,9 @@ def prepare(
         warnings.warn(f"audio peak {peak:.3g} > 1; divided by its peak", AudioWarning, stacklevel=2)
         x = x / peak
     elif np.mean(np.abs(x) >= 0.999 * peak) > 0.002 and peak > 0.5:
-        warnings.warn("audio looks clipped (saturated samples); kept as is", AudioWarning, stacklevel=2)
+        warnings.warn(
+            "audio looks clipped (saturated samples); kept as is", AudioWarning, stacklevel=2
+        )
     x = resample(x, int(sample_rate), SAMPLE_RATE)
     return np.clip(x, -1.0, 1.0).astype(np.float32)
 

@@ -44,7 +44,9 @@ def _say(args: argparse.Namespace) -> int:
 
     wave, rate = speak_command(args.text, args.voice, args.condition, args.seed)
     save_wav(args.out, wave, rate)
-    print(f"{args.out}: {len(wave) / rate:.2f} s, voice {args.voice}, condition {args.condition}, seed {args.seed}")
+    print(
+        f"{args.out}: {len(wave) / rate:.2f} s, voice {args.voice}, condition {args.condition}, seed {args.seed}"
+    )
     return 0
 
 
@@ -55,7 +57,10 @@ def _transcribe(args: argparse.Namespace) -> int:
     audio = load_wav(args.file)
     cats = _categories()
     if cats is None and args.asr in ("whisper", "pocketsphinx"):
-        print("note: no assets/objects/categories.json; no vocabulary prompt / grammar", file=sys.stderr)
+        print(
+            "note: no assets/objects/categories.json; no vocabulary prompt / grammar",
+            file=sys.stderr,
+        )
     print(get_transcriber(args.asr, cats).transcribe(audio))
     return 0
 
@@ -68,14 +73,20 @@ def add_subcommands(subparsers: argparse._SubParsersAction) -> None:
     say = subparsers.add_parser("say", help="speak a command to a WAV file (16 kHz mono)")
     say.add_argument("text", nargs="?", help="the command to speak")
     say.add_argument("--voice", default="joe", help="voice name (see --list; default joe)")
-    say.add_argument("--condition", default="clean", choices=list(CONDITIONS), help="acoustic condition")
-    say.add_argument("--seed", type=int, default=0, help="seed of the voice's and the room's randomness")
+    say.add_argument(
+        "--condition", default="clean", choices=list(CONDITIONS), help="acoustic condition"
+    )
+    say.add_argument(
+        "--seed", type=int, default=0, help="seed of the voice's and the room's randomness"
+    )
     say.add_argument("--out", help="output WAV path")
     say.add_argument("--list", action="store_true", help="list voices and conditions")
     say.set_defaults(func=_say)
     tr = subparsers.add_parser("transcribe", help="print the transcript of an audio file")
     tr.add_argument("file", help="audio file (WAV/FLAC/OGG; converted to 16 kHz mono)")
-    tr.add_argument("--asr", default="whisper", choices=list(ASR_NAMES), help="which ASR (default whisper)")
+    tr.add_argument(
+        "--asr", default="whisper", choices=list(ASR_NAMES), help="which ASR (default whisper)"
+    )
     tr.set_defaults(func=_transcribe)
 
 

@@ -195,7 +195,9 @@ def jsgf_grammar(categories: Sequence[Category], name: str = "commands") -> str:
     rules = []
     for groups in TEMPLATES.values():
         rules += [t.replace("{obj}", objects) for t in groups["object"]]
-        rules += [t.replace("{obj}", objects).replace("{obj2}", objects) for t in groups["sequence"]]
+        rules += [
+            t.replace("{obj}", objects).replace("{obj2}", objects) for t in groups["sequence"]
+        ]
         for t in groups["part"]:
             pre, rest = t.split("{obj}")
             mid, post = rest.split("{part}")

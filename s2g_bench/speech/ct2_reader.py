@@ -51,7 +51,9 @@ def read_variables(path: str | Path, prefix: str = "") -> dict[str, np.ndarray]:
     try:
         version = take("I")
         if version not in SUPPORTED_VERSIONS:
-            raise AssetError(f"{path}: CTranslate2 binary version {version} not in {SUPPORTED_VERSIONS}")
+            raise AssetError(
+                f"{path}: CTranslate2 binary version {version} not in {SUPPORTED_VERSIONS}"
+            )
         string()  # spec name, e.g. WhisperSpec
         take("I")  # spec revision
         out: dict[str, np.ndarray] = {}

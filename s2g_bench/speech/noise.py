@@ -47,7 +47,9 @@ def stationary(rng: np.random.Generator, n: int, hum: bool | None = None) -> np.
     if hum if hum is not None else rng.random() < 0.3:
         t = np.arange(n) / SAMPLE_RATE
         base = rng.choice([50.0, 60.0])
-        x = x / np.std(x) + sum(0.3 / k * np.sin(2 * np.pi * base * k * t + rng.uniform(0, 6.3)) for k in (1, 2, 3))
+        x = x / np.std(x) + sum(
+            0.3 / k * np.sin(2 * np.pi * base * k * t + rng.uniform(0, 6.3)) for k in (1, 2, 3)
+        )
     return (x / max(float(np.std(x)), 1e-12)).astype(np.float32)
 
 
@@ -64,11 +66,15 @@ def babble_clips() -> list[np.ndarray]:
         cache = ArrayCache("babble")
         clips = []
         for i, sentence in enumerate(BABBLE_SENTENCES):
-            params = EspeakParams(voice=BABBLE_VOICES[i % len(BABBLE_VOICES)], rate=150 + 10 * (i % 4))
+            params = EspeakParams(
+                voice=BABBLE_VOICES[i % len(BABBLE_VOICES)], rate=150 + 10 * (i % 4)
+            )
             key = content_key(kind="babble", text=sentence, params=vars(params))
 
             def make(sentence: str = sentence, params: EspeakParams = params) -> np.ndarray:
-                x = resample(tts_espeak.synthesize(sentence, params), tts_espeak.SAMPLE_RATE, SAMPLE_RATE)
+                x = resample(
+                    tts_espeak.synthesize(sentence, params), tts_espeak.SAMPLE_RATE, SAMPLE_RATE
+                )
                 return x / np.sqrt(np.mean(x**2))
 
             clips.append(cache.get_or_make(key, make).astype(np.float32))
@@ -100,6 +106,7 @@ def babble(rng: np.random.Generator, n: int, rirs: np.ndarray, talkers: int = 24
     mix = sum(fftconvolve(g, h)[:n] for g, h in zip(groups, rirs, strict=True))
     return (mix / max(float(np.std(mix)), 1e-12)).astype(np.float32)
 
+
 def music(rng: np.random.Generator, n: int) -> np.ndarray:
     """(n,) unit-RMS synthetic music: notes of a random key, chords, soft noise percussion."""
     t_note = np.arange(int(0.6 * SAMPLE_RATE)) / SAMPLE_RATE
@@ -114,7 +121,9 @@ def music(rng: np.random.Generator, n: int) -> np.ndarray:
         for v in range(voices):
             f0 = root * 2 ** (scale[degree + 2 * v] / 12) * (2 if rng.random() < 0.5 else 1)
             decay = np.exp(-t_note * rng.uniform(3.0, 8.0))
-            tone = sum(np.sin(2 * np.pi * f0 * k * t_note) / k**1.5 for k in range(1, 7) if f0 * k < 7000)
+            tone = sum(
+                np.sin(2 * np.pi * f0 * k * t_note) / k**1.5 for k in range(1, 7) if f0 * k < 7000
+            )
             out[int(pos) : int(pos) + len(t_note)] += tone * decay * rng.uniform(0.5, 1.0)
         if rng.random() < 0.5:  # a soft hit
             hit = rng.standard_normal(800) * np.exp(-np.arange(800) / 120.0) * 0.5

@@ -30,17 +30,19 @@ class PocketsphinxASR:
     Args:
         categories: objects whose commands the grammar accepts; None uses the general
             US English language model instead.
+        **options: pocketsphinx decoder options (``beam``, ``wbeam``...).
     """
 
-    def __init__(self, categories: Sequence[Category] | None = None) -> None:
+    def __init__(self, categories: Sequence[Category] | None = None, **options: object) -> None:
         from pocketsphinx import Decoder
 
         self._lock = threading.Lock()
         if categories is None:
-            self.decoder = Decoder(samprate=SAMPLE_RATE, loglevel="FATAL")
+            self.decoder = Decoder(samprate=SAMPLE_RATE, loglevel="FATAL", **options)
             self.mode = "lm"
             return
-        self.decoder = Decoder(samprate=SAMPLE_RATE, lm=None, bestpath=False, loglevel="FATAL")
+        options = {"bestpath": False, **options}
+        self.decoder = Decoder(samprate=SAMPLE_RATE, lm=None, loglevel="FATAL", **options)
         for word in vocabulary(categories):
             self._add_compound(word)
         self.dropped: dict[str, list[str]] = {}  # category -> phrases left out of the grammar
@@ -85,7 +87,9 @@ class PocketsphinxASR:
             self.dropped[category.name] = dropped
         if not phrases:
             return None
-        return replace(category, display_name=phrases[0], synonyms=tuple(phrases[1:]), grasp_parts=parts)
+        return replace(
+            category, display_name=phrases[0], synonyms=tuple(phrases[1:]), grasp_parts=parts
+        )
 
     def transcribe(self, audio: np.ndarray, sample_rate: int = SAMPLE_RATE) -> str:
         """Returns the transcript ('' when the grammar matches nothing)."""

@@ -49,12 +49,16 @@ class Room:
         return self.rirs[1:]
 
 
-def _inside(rng: np.random.Generator, size: np.ndarray, margin: float, height: tuple[float, float]) -> np.ndarray:
+def _inside(
+    rng: np.random.Generator, size: np.ndarray, margin: float, height: tuple[float, float]
+) -> np.ndarray:
     xy = rng.uniform(margin, size[:2] - margin)
     return np.array([xy[0], xy[1], rng.uniform(*height)])
 
 
-def _layout(rng: np.random.Generator, spec: RoomSpec) -> tuple[np.ndarray, float, np.ndarray, list[np.ndarray]]:
+def _layout(
+    rng: np.random.Generator, spec: RoomSpec
+) -> tuple[np.ndarray, float, np.ndarray, list[np.ndarray]]:
     size = rng.uniform(spec.size_min, spec.size_max)
     rt60 = float(rng.uniform(*spec.rt60))
     mic = _inside(rng, size, 0.5, (1.1, 1.5))  # a humanoid's head
@@ -82,7 +86,10 @@ def simulate(spec: RoomSpec, seed: int) -> Room:
     size, rt60, mic, sources = _layout(rng, spec)
     absorption, max_order = pra.inverse_sabine(rt60, size)
     room = pra.ShoeBox(
-        size, fs=SAMPLE_RATE, materials=pra.Material(absorption), max_order=max_order,
+        size,
+        fs=SAMPLE_RATE,
+        materials=pra.Material(absorption),
+        max_order=max_order,
         air_absorption=spec.air_absorption,
     )
     for s in sources:

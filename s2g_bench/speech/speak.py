@@ -54,9 +54,15 @@ class SpeechSampler:
         conditions: condition names to draw from, or ``"all"`` (clean included).
     """
 
-    def __init__(self, voice_set: str | Sequence[str] = "training", conditions: str | Sequence[str] = "clean") -> None:
+    def __init__(
+        self, voice_set: str | Sequence[str] = "training", conditions: str | Sequence[str] = "clean"
+    ) -> None:
         self.voices = voices.resolve_voices(voice_set)
-        names = CONDITION_NAMES if conditions == "all" else ((conditions,) if isinstance(conditions, str) else tuple(conditions))
+        names = (
+            CONDITION_NAMES
+            if conditions == "all"
+            else ((conditions,) if isinstance(conditions, str) else tuple(conditions))
+        )
         for name in names:
             acoustics.get_condition(name)
         self.conditions = tuple(names)
@@ -64,7 +70,9 @@ class SpeechSampler:
     def draw(self, seed: int) -> tuple[str, str]:
         """The (voice, condition) for ``seed``."""
         rng = np.random.default_rng(stable_seed("sampler", int(seed)))
-        return self.voices[int(rng.integers(len(self.voices)))], self.conditions[int(rng.integers(len(self.conditions)))]
+        return self.voices[int(rng.integers(len(self.voices)))], self.conditions[
+            int(rng.integers(len(self.conditions)))
+        ]
 
     def speak(self, text: str, seed: int) -> tuple[np.ndarray, int, str, str]:
         """``(waveform, 16000, voice, condition)`` for ``text`` and ``seed``."""

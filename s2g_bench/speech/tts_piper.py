@@ -60,7 +60,9 @@ def _patched_model(model_path: Path) -> bytes:
             helper.make_node("Slice", [name, f"{out}_start", f"{out}_shape"], [out]),
         ]
     if found != set(_NOISE_INPUTS):
-        raise AssetError(f"{model_path}: expected random nodes {sorted(_NOISE_INPUTS)}, got {sorted(found)}")
+        raise AssetError(
+            f"{model_path}: expected random nodes {sorted(_NOISE_INPUTS)}, got {sorted(found)}"
+        )
     del graph.node[:]
     graph.node.extend(nodes)
     return model.SerializeToString()
@@ -113,14 +115,18 @@ class PiperEngine:
             n_ids = ids.shape[1]
             frames = int(FRAMES_PER_ID * n_ids * max(params.length_scale, 1.0)) + 256
             # Row-major draws then transposed: the first f frames are the same for any length.
-            noise_dur = np.ascontiguousarray(rng.standard_normal((n_ids, 2), dtype=np.float32).T[None])
+            noise_dur = np.ascontiguousarray(
+                rng.standard_normal((n_ids, 2), dtype=np.float32).T[None]
+            )
             noise_lat = np.ascontiguousarray(
                 rng.standard_normal((frames, LATENT_CHANNELS), dtype=np.float32).T[None]
             )
             feeds = {
                 "input": ids,
                 "input_lengths": np.asarray([n_ids], dtype=np.int64),
-                "scales": np.asarray([params.noise_scale, params.length_scale, params.noise_w], dtype=np.float32),
+                "scales": np.asarray(
+                    [params.noise_scale, params.length_scale, params.noise_w], dtype=np.float32
+                ),
                 "noise_duration": noise_dur,
                 "noise_latent": noise_lat,
             }
@@ -128,7 +134,9 @@ class PiperEngine:
                 try:
                     audio = self.session.run(None, feeds)[0].reshape(-1)
                 except Exception as exc:  # onnxruntime raises its own types
-                    raise AudioError(f"Piper failed on {text!r} (too long a sentence?): {exc}") from exc
+                    raise AudioError(
+                        f"Piper failed on {text!r} (too long a sentence?): {exc}"
+                    ) from exc
             if pieces:
                 pieces.append(gap)
             pieces.append(audio.astype(np.float32))

@@ -40,7 +40,9 @@ def normalize_name(text: str) -> str:
     return " ".join(re.sub(r"[^a-z0-9']+", " ", text.lower().replace("_", " ")).split())
 
 
-def add_command_voice(name: str, template: str, *, timeout: float = 60.0, replace: bool = False) -> Voice:
+def add_command_voice(
+    name: str, template: str, *, timeout: float = 60.0, replace: bool = False
+) -> Voice:
     """Registers a voice that runs ``template`` (with ``{text}`` and ``{out}``) per utterance."""
     if "{text}" not in template or "{out}" not in template:
         raise ConfigError(f"command template needs {{text}} and {{out}} placeholders: {template!r}")
@@ -51,19 +53,30 @@ def add_command_voice(name: str, template: str, *, timeout: float = 60.0, replac
 
         with tempfile.TemporaryDirectory() as tmp:
             out = str(Path(tmp) / "out.wav")
-            args = [a.replace("{text}", text).replace("{out}", out).replace("{seed}", str(seed)) for a in argv]
+            args = [
+                a.replace("{text}", text).replace("{out}", out).replace("{seed}", str(seed))
+                for a in argv
+            ]
             try:
                 proc = subprocess.run(args, capture_output=True, timeout=timeout, check=False)
             except (OSError, subprocess.TimeoutExpired) as exc:
                 raise AudioError(f"voice {name!r}: cannot run {args[0]!r}: {exc}") from exc
             if proc.returncode != 0 or not Path(out).exists():
                 err = proc.stderr.decode(errors="replace")[-300:]
-                raise AudioError(f"voice {name!r}: command exited {proc.returncode} without {out}: {err}")
+                raise AudioError(
+                    f"voice {name!r}: command exited {proc.returncode} without {out}: {err}"
+                )
             data, rate = sf.read(out, dtype="float32", always_2d=False)
         return data, int(rate)
 
-    voice = Voice(name, "command", "user", f"external command: {template}", synth=synth,
-                  spec={"template": template})
+    voice = Voice(
+        name,
+        "command",
+        "user",
+        f"external command: {template}",
+        synth=synth,
+        spec={"template": template},
+    )
     register_voice(voice, replace=replace)
     return voice
 
@@ -71,7 +84,11 @@ def add_command_voice(name: str, template: str, *, timeout: float = 60.0, replac
 def _folder_index(folder: Path) -> dict[str, Path]:
     if not folder.is_dir():
         raise ConfigError(f"voice folder not found: {folder}")
-    index = {normalize_name(p.stem): p for p in sorted(folder.iterdir()) if p.suffix.lower() in AUDIO_SUFFIXES}
+    index = {
+        normalize_name(p.stem): p
+        for p in sorted(folder.iterdir())
+        if p.suffix.lower() in AUDIO_SUFFIXES
+    }
     if not index:
         raise ConfigError(f"voice folder {folder} holds no {'/'.join(AUDIO_SUFFIXES)} files")
     return index
@@ -102,7 +119,9 @@ def add_folder_voice(name: str, folder: str | Path, *, replace: bool = False) ->
             raise AudioError(f"cannot read {path}: {exc}") from exc
         return data, int(rate)
 
-    voice = Voice(name, "folder", "user", f"recordings in {folder}", synth=synth, spec={"folder": str(folder)})
+    voice = Voice(
+        name, "folder", "user", f"recordings in {folder}", synth=synth, spec={"folder": str(folder)}
+    )
     register_voice(voice, replace=replace)
     return voice
 

@@ -72,14 +72,55 @@ def _espeak(name: str, description: str, **settings: Any) -> Voice:
 
 BUILTIN_VOICES: tuple[Voice, ...] = (
     _piper("joe", "training", "Piper en_US-joe-medium, its default scales (American male)"),
-    _piper("joe_bright", "unseen", "joe, pitch and formants up 12%, livelier prosody", shift=1.12, noise_scale=0.8),
-    _piper("joe_deep", "unseen", "joe, pitch and formants down 10%, a little slower", shift=0.90, length_scale=1.08),
-    _piper("joe_fast", "unseen", "joe, 22% faster, more varied timing", length_scale=0.78, noise_w=1.0),
-    _piper("joe_slow", "unseen", "joe, 25% slower and flatter, pitch up 5%", shift=1.05, length_scale=1.25, noise_scale=0.4, noise_w=0.4),
-    _espeak("espeak_us_m3", "espeak-ng American English, male variant m3", voice="en-us+m3", rate=150),
-    _espeak("espeak_gb_f2", "espeak-ng British English, female variant f2", voice="en+f2", rate=150, pitch=60),
-    _espeak("espeak_us_klatt", "espeak-ng American English, Klatt synthesiser", voice="en-us+klatt", rate=145),
-    _espeak("espeak_sc_m7", "espeak-ng Scottish English, male variant m7, lower", voice="en-gb-scotland+m7", rate=140, pitch=40),
+    _piper(
+        "joe_bright",
+        "unseen",
+        "joe, pitch and formants up 12%, livelier prosody",
+        shift=1.12,
+        noise_scale=0.8,
+    ),
+    _piper(
+        "joe_deep",
+        "unseen",
+        "joe, pitch and formants down 10%, a little slower",
+        shift=0.90,
+        length_scale=1.08,
+    ),
+    _piper(
+        "joe_fast", "unseen", "joe, 22% shorter utterances, more varied timing", length_scale=0.78, noise_w=1.0
+    ),
+    _piper(
+        "joe_slow",
+        "unseen",
+        "joe, 25% longer utterances, flatter, pitch and formants up 5%",
+        shift=1.05,
+        length_scale=1.25,
+        noise_scale=0.4,
+        noise_w=0.4,
+    ),
+    _espeak(
+        "espeak_us_m3", "espeak-ng American English, male variant m3", voice="en-us+m3", rate=150
+    ),
+    _espeak(
+        "espeak_gb_f2",
+        "espeak-ng British English, female variant f2",
+        voice="en+f2",
+        rate=150,
+        pitch=60,
+    ),
+    _espeak(
+        "espeak_us_klatt",
+        "espeak-ng American English, Klatt synthesiser",
+        voice="en-us+klatt",
+        rate=145,
+    ),
+    _espeak(
+        "espeak_sc_m7",
+        "espeak-ng Scottish English, male variant m7, lower",
+        voice="en-gb-scotland+m7",
+        rate=140,
+        pitch=40,
+    ),
 )
 
 _REGISTRY: dict[str, Voice] = {v.name: v for v in BUILTIN_VOICES}
@@ -89,6 +130,8 @@ def register_voice(voice: Voice, *, replace: bool = False) -> None:
     """Adds a voice to the registry (user voices use :mod:`~s2g_bench.speech.user_voices`)."""
     if voice.split not in VOICE_SETS:
         raise ConfigError(f"voice split must be one of {VOICE_SETS}, got {voice.split!r}")
+    if any(voice.name == b.name for b in BUILTIN_VOICES):
+        raise ConfigError(f"{voice.name!r} is a built-in voice; choose another name")
     if voice.name in _REGISTRY and not replace:
         raise ConfigError(f"voice {voice.name!r} already exists; pass replace=True to overwrite it")
     _REGISTRY[voice.name] = voice
@@ -102,7 +145,9 @@ def get_voice(name: str) -> Voice:
     try:
         return _REGISTRY[name]
     except KeyError:
-        raise UnknownObjectError(f"unknown voice {name!r}; known: {', '.join(sorted(_REGISTRY))}") from None
+        raise UnknownObjectError(
+            f"unknown voice {name!r}; known: {', '.join(sorted(_REGISTRY))}"
+        ) from None
 
 
 def list_voices(split: str | None = None) -> tuple[str, ...]:
@@ -162,8 +207,15 @@ def _piper_16k(voice: Voice, text: str, seed: int) -> np.ndarray:
 def _key(voice: Voice, text: str, seed: int) -> str | None:
     if voice.engine == "piper":
         engine = get_engine()
-        return content_key(engine="piper", model=engine.model_path.name, size=engine.model_path.stat().st_size,
-                           params=vars(voice.piper), shift=voice.shift, text=text, seed=seed)
+        return content_key(
+            engine="piper",
+            model=engine.model_path.name,
+            size=engine.model_path.stat().st_size,
+            params=vars(voice.piper),
+            shift=voice.shift,
+            text=text,
+            seed=seed,
+        )
     if voice.engine == "espeak":  # deterministic: the seed plays no part
         return content_key(engine="espeak", params=vars(voice.espeak), text=text)
     if voice.engine == "command" and voice.spec is not None:
@@ -171,13 +223,16 @@ def _key(voice: Voice, text: str, seed: int) -> str | None:
     return None
 
 
-def synthesize(text: str, voice: str | Voice, seed: int = 0) -> np.ndarray:
+def synthesize(
+    text: str, voice: str | Voice, seed: int = 0, *, use_cache: bool = True
+) -> np.ndarray:
     """Speaks ``text`` cleanly; returns (N,) float32 at 16 kHz with peak ``LEVEL``.
 
     Args:
         text: what to say.
         voice: a voice name or :class:`Voice`.
         seed: drives Piper's sampling noise (espeak-ng and recordings ignore it).
+        use_cache: read and write the on-disk cache (False always synthesizes, for timing).
     """
     v = get_voice(voice) if isinstance(voice, str) else voice
     text = " ".join(text.split())
@@ -189,7 +244,9 @@ def synthesize(text: str, voice: str | Voice, seed: int = 0) -> np.ndarray:
             audio = _piper_16k(v, text, seed)
         elif v.engine == "espeak":
             assert v.espeak is not None
-            audio = resample(tts_espeak.synthesize(text, v.espeak), tts_espeak.SAMPLE_RATE, SAMPLE_RATE)
+            audio = resample(
+                tts_espeak.synthesize(text, v.espeak), tts_espeak.SAMPLE_RATE, SAMPLE_RATE
+            )
         elif v.synth is not None:
             from s2g_bench.speech.audio import prepare
 
@@ -199,5 +256,5 @@ def synthesize(text: str, voice: str | Voice, seed: int = 0) -> np.ndarray:
             raise ConfigError(f"voice {v.name!r} has no way to synthesize (engine {v.engine!r})")
         return (audio * (LEVEL / float(np.max(np.abs(audio))))).astype(np.float32)
 
-    key = _key(v, text, seed)
+    key = _key(v, text, seed) if use_cache else None
     return make() if key is None else _cache().get_or_make(key, make)

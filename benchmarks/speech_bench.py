@@ -1,0 +1,234 @@
+"""Speech benchmark: TTS time, WER per ASR x voice x condition, transcription vs encoder latency.
+
+    python benchmarks/speech_bench.py                 # the default run (~15 min on 2 shared cores)
+    python benchmarks/speech_bench.py --n 50 --grid-n 4 --out speech_bench.json
+
+Sections, all on commands drawn from the object library (train phrasings, seed 0):
+
+1. The training voice ``joe`` on ``--n`` commands (default 200): WER of Whisper tiny.en (with
+   the vocabulary prompt) in every condition, of Whisper without the prompt and of pocketsphinx
+   (grammar) on clean speech; transcription latency and encoder-token latency on the same
+   clean clips, side by side; fidelity of the real-length encoder against the padded CT2 one.
+2. The grid: every ASR x voice x condition on the first ``--grid-n`` of those commands.
+
+TTS is timed with the cache bypassed (every clip is synthesized). Latencies are wall-clock on
+this machine, interleaved clip by clip so that load from other processes hits both alike.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import time
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from s2g_bench.speech import acoustics, voices
+from s2g_bench.speech.asr import compound_map, get_transcriber, word_error_rate
+from s2g_bench.speech.commands import load_categories, sample_commands
+from s2g_bench.speech.whisper_encoder import WhisperSpeechEncoder, get_encoder, pool_tokens
+
+
+def stats(seconds: list[float]) -> dict[str, float]:
+    ms = np.asarray(seconds) * 1000
+    return {
+        "median_ms": float(np.median(ms)),
+        "p95_ms": float(np.percentile(ms, 95)),
+        "mean_ms": float(ms.mean()),
+    }
+
+
+def synthesize_all(texts: list[str], voice: str, timing: dict) -> list[np.ndarray]:
+    clips, spent = [], 0.0
+    for i, text in enumerate(texts):
+        t0 = time.perf_counter()
+        clips.append(voices.synthesize(text, voice, seed=i, use_cache=False))
+        spent += time.perf_counter() - t0
+    audio = sum(len(c) for c in clips) / 16000
+    entry = timing.setdefault(voice, {"utterances": 0, "seconds": 0.0, "audio_s": 0.0})
+    entry["utterances"] += len(clips)
+    entry["seconds"] += spent
+    entry["audio_s"] += audio
+    return clips
+
+
+def fidelity(clips: list[np.ndarray], pads: tuple[float, ...]) -> dict[str, dict[str, float]]:
+    """Cosine of real-length (+pad) tokens and frames to the 30 s padded CT2 float32 encoding."""
+    import ctranslate2
+    from faster_whisper.audio import pad_or_trim
+    from faster_whisper.feature_extractor import FeatureExtractor
+
+    from s2g_bench.speech.whisper_ct2 import default_threads, model_dir
+
+    ct2 = ctranslate2.models.Whisper(
+        str(model_dir()), compute_type="float32", intra_threads=default_threads()
+    )
+    fe, encoders = FeatureExtractor(), {p: WhisperSpeechEncoder(8, p) for p in pads}
+    out: dict[str, dict[str, list[float]]] = {
+        str(p): {"token_cos_mean": [], "token_cos_min": [], "frame_cos": [], "ms": []} for p in pads
+    }
+    for clip in clips:
+        padded = pad_or_trim(fe(clip))[None].astype(np.float32)
+        ref = torch.from_numpy(
+            np.array(ct2.encode(ctranslate2.StorageView.from_array(padded), to_cpu=True))[0]
+        )
+        for p, enc in encoders.items():
+            t0 = time.perf_counter()
+            frames = enc.frames(clip)
+            dt = time.perf_counter() - t0
+            ref_frames = ref[: len(frames)]
+            tok_cos = torch.cosine_similarity(
+                pool_tokens(frames, 8), pool_tokens(ref_frames, 8), dim=-1
+            )
+            r = out[str(p)]
+            r["token_cos_mean"].append(float(tok_cos.mean()))
+            r["token_cos_min"].append(float(tok_cos.min()))
+            r["frame_cos"].append(float(torch.cosine_similarity(frames, ref_frames, dim=-1).mean()))
+            r["ms"].append(dt * 1000)
+    return {
+        p: {
+            "token_cos_mean": float(np.mean(r["token_cos_mean"])),
+            "token_cos_min": float(np.min(r["token_cos_min"])),
+            "frame_cos_mean": float(np.mean(r["frame_cos"])),
+            "median_ms": float(np.median(r["ms"])),
+        }
+        for p, r in out.items()
+    }
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument(
+        "--n", type=int, default=200, help="commands for the training-voice section"
+    )
+    parser.add_argument(
+        "--grid-n",
+        type=int,
+        default=8,
+        help="commands per cell of the ASR x voice x condition grid",
+    )
+    parser.add_argument(
+        "--fidelity-n", type=int, default=40, help="clips for the encoder fidelity check"
+    )
+    parser.add_argument("--voices", default="all", help="voice selection for the grid")
+    parser.add_argument("--out", type=Path, help="write the results as JSON here")
+    args = parser.parse_args()
+    started = time.perf_counter()
+    cats = load_categories()
+    comp = compound_map(cats)
+    texts = [c.text for c in sample_commands(args.n, 0, cats)]
+    conditions = list(acoustics.CONDITIONS)
+    asrs = {
+        name: get_transcriber(name, cats)
+        for name in ("whisper", "whisper_noprompt", "pocketsphinx")
+    }
+    encoder = get_encoder()
+    timing: dict = {}
+    results: dict = {
+        "n": args.n,
+        "grid_n": args.grid_n,
+        "cpu_count": os.cpu_count(),
+        "torch_threads": torch.get_num_threads(),
+    }
+
+    # 1. Training voice on n commands.
+    clean = synthesize_all(texts, "joe", timing)
+    print(
+        f"joe: {len(clean)} commands, mean {np.mean([len(c) for c in clean]) / 16000:.2f} s of audio",
+        flush=True,
+    )
+    hyps: dict[str, list[str]] = {"whisper": [], "whisper_noprompt": [], "pocketsphinx": []}
+    lat: dict[str, list[float]] = {k: [] for k in (*hyps, "encoder")}
+    for clip in clean:
+        for name in hyps:
+            t0 = time.perf_counter()
+            hyps[name].append(asrs[name].transcribe(clip))
+            lat[name].append(time.perf_counter() - t0)
+        t0 = time.perf_counter()
+        encoder(clip)
+        lat["encoder"].append(time.perf_counter() - t0)
+    train = {f"{name}/clean": word_error_rate(texts, h, comp) for name, h in hyps.items()}
+    for cond in conditions[1:]:
+        noisy = [acoustics.apply_seeded(c, cond, i) for i, c in enumerate(clean)]
+        train[f"whisper/{cond}"] = word_error_rate(
+            texts, [asrs["whisper"].transcribe(x) for x in noisy], comp
+        )
+        print(f"  whisper {cond:13s} WER {train[f'whisper/{cond}']:.3f}", flush=True)
+    results["training_voice_wer"] = train
+    results["latency_clean_joe"] = {k: stats(v) for k, v in lat.items()}
+    results["examples"] = [
+        (t, h)
+        for t, h in zip(texts, hyps["whisper"], strict=True)
+        if word_error_rate([t], [h], comp) > 0
+    ][:8]
+    results["fidelity"] = fidelity(clean[: args.fidelity_n], (0.0, 1.0, 2.0, 5.0))
+
+    # 2. Grid.
+    grid: dict = {}
+    sub = texts[: args.grid_n]
+    for voice in voices.resolve_voices(args.voices):
+        base = clean[: args.grid_n] if voice == "joe" else synthesize_all(sub, voice, timing)
+        for cond in conditions:
+            clips = [acoustics.apply_seeded(c, cond, i) for i, c in enumerate(base)]
+            for name in ("whisper", "pocketsphinx"):
+                grid[f"{name}/{voice}/{cond}"] = word_error_rate(
+                    sub, [asrs[name].transcribe(x) for x in clips], comp
+                )
+        row = "  ".join(
+            f"{c}: w {grid[f'whisper/{voice}/{c}']:.2f} ps {grid[f'pocketsphinx/{voice}/{c}']:.2f}"
+            for c in conditions
+        )
+        print(f"  {voice:16s} {row}", flush=True)
+    results["grid_wer"] = grid
+    results["tts"] = {
+        v: {
+            "ms_per_utterance": 1000 * t["seconds"] / t["utterances"],
+            "real_time_factor": t["seconds"] / t["audio_s"],
+            "utterances": t["utterances"],
+        }
+        for v, t in timing.items()
+    }
+    results["wall_s"] = time.perf_counter() - started
+    report(results, conditions)
+    if args.out:
+        args.out.write_text(json.dumps(results, indent=2))
+
+
+def report(r: dict, conditions: list[str]) -> None:
+    print("\n== TTS time per utterance (cache bypassed) ==")
+    for v, t in r["tts"].items():
+        print(
+            f"  {v:16s} {t['ms_per_utterance']:7.1f} ms  RTF {t['real_time_factor']:.3f}  ({t['utterances']} utterances)"
+        )
+    print(f"\n== Training voice joe, {r['n']} commands: WER ==")
+    for k, w in r["training_voice_wer"].items():
+        print(f"  {k:24s} {w:.3f}")
+    print(f"\n== Latency on the same {r['n']} clean clips (median / p95 ms) ==")
+    for k, s in r["latency_clean_joe"].items():
+        print(f"  {k:18s} {s['median_ms']:7.1f} / {s['p95_ms']:7.1f}")
+    lat = r["latency_clean_joe"]
+    print(
+        f"  encoder / whisper transcription (median): {lat['encoder']['median_ms'] / lat['whisper']['median_ms']:.3f}"
+    )
+    print("\n== Encoder fidelity vs 30 s padded CT2 float32 (pad = zero seconds appended) ==")
+    for p, f in r["fidelity"].items():
+        print(
+            f"  pad {p:>4s} s: token cos mean {f['token_cos_mean']:.4f} min {f['token_cos_min']:.4f}  frame cos {f['frame_cos_mean']:.4f}  {f['median_ms']:.1f} ms"
+        )
+    print(f"\n== WER grid, {r['grid_n']} commands per cell (whisper | pocketsphinx) ==")
+    print("  " + " " * 16 + "".join(f"{c:>16s}" for c in conditions))
+    names = sorted({k.split("/")[1] for k in r["grid_wer"]}, key=list(r["tts"]).index)
+    for v in names:
+        cells = "".join(
+            f"{r['grid_wer'][f'whisper/{v}/{c}']:>8.2f}|{r['grid_wer'][f'pocketsphinx/{v}/{c}']:<7.2f}"
+            for c in conditions
+        )
+        print(f"  {v:16s}{cells}")
+    print(f"\nwall time {r['wall_s']:.0f} s")
+
+
+if __name__ == "__main__":
+    main()

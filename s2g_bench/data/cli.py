@@ -1,0 +1,60 @@
+"""``s2g-bench generate``: render the grasp dataset (see :mod:`s2g_bench.data.generate`).
+
+Until the lead wires it into ``s2g_bench/cli.py`` via :func:`add_subcommands`, run
+``python -m s2g_bench.data.cli generate ...``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+
+
+def _cmd_generate(args: argparse.Namespace) -> int:
+    from s2g_bench.data.generate import generate, sized_config
+
+    cfg = sized_config(args.size, samples_per_shard=args.shard_size, seed=args.seed)
+    t0 = time.time()
+    manifest = generate(args.out, cfg, progress=not args.quiet)
+    print(
+        json.dumps(
+            {
+                "out": str(args.out),
+                "counts": manifest["counts"],
+                "seconds": round(time.time() - t0, 1),
+            }
+        )
+    )
+    return 0
+
+
+def add_subcommands(sub: argparse._SubParsersAction) -> None:
+    """Adds ``generate`` to the ``s2g-bench`` parser."""
+    from s2g_bench.paths import cache_dir
+
+    p = sub.add_parser("generate", help="render the Grasp-Anything-style dataset (resumable)")
+    p.add_argument(
+        "--out",
+        default=str(cache_dir() / "datasets" / "s2g-grasp-15k"),
+        help="dataset folder (rerun with the same arguments to resume)",
+    )
+    p.add_argument("--size", type=int, default=15000, help="samples in all (80/6.7/13.3%% split)")
+    p.add_argument("--shard-size", type=int, default=500, help="samples a shard")
+    p.add_argument("--seed", type=int, default=0, help="data seed (0-8999)")
+    p.add_argument("--quiet", action="store_true")
+    p.set_defaults(func=_cmd_generate)
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="s2g-bench")
+    add_subcommands(parser.add_subparsers(dest="command", required=True))
+    args = parser.parse_args(argv)
+    import s2g_bench  # noqa: F401  (sets MUJOCO_GL, registers the envs)
+
+    return int(args.func(args) or 0)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,167 @@
+"""PyTorch access to a generated dataset: samples, training maps and scene-grouped batches.
+
+A :class:`GraspDataset` loads a split's shards into memory (the 12K-sample train split at
+224x224 is ~0.5 GB of RGB). Item ``i`` is one sample: the scene's image, the instruction, the
+training maps of its target (the named part's rectangles when the instruction names a part,
+else all of the object's) and every rectangle of the target for the metric. Several samples
+share a scene; :func:`scene_batches` groups them so the encoder runs once per image and the
+batch holds the same image under different instructions.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+
+from s2g_bench.data.generate import SPLITS, DataConfig, shard_names
+from s2g_bench.data.grasp_maps import rects_to_maps
+from s2g_bench.data.shards import read_json_array
+from s2g_bench.errors import ConfigError
+
+
+def load_data_config(root: str | Path) -> DataConfig:
+    import json
+
+    path = Path(root) / "manifest.json"
+    if not path.exists():
+        raise ConfigError(f"{root}: no manifest.json; run `s2g-bench generate --out {root}` first")
+    cfg = dict(json.loads(path.read_text())["config"])
+    cfg.pop("format_version", None)
+    cfg["num_objects"] = tuple(cfg["num_objects"])
+    return DataConfig(**cfg)
+
+
+class GraspDataset(torch.utils.data.Dataset):
+    """One split of a generated dataset.
+
+    Args:
+        root: The dataset folder (with ``manifest.json``).
+        split: ``"train"``, ``"val"`` or ``"test"``.
+        crop: ``(top, left, height, width)`` the maps cover, image pixels.
+        map_scale: Map pixels per image pixel.
+        limit: Keep only the first ``limit`` samples (None: all).
+    """
+
+    def __init__(
+        self,
+        root: str | Path,
+        split: str,
+        crop: tuple[int, int, int, int] = (40, 0, 160, 224),
+        map_scale: float = 0.5,
+        limit: int | None = None,
+    ) -> None:
+        if split not in SPLITS:
+            raise ConfigError(f"split must be one of {SPLITS}, got {split!r}")
+        self.root, self.split = Path(root), split
+        self.crop, self.map_scale = tuple(crop), map_scale
+        self.config = load_data_config(root)
+        rgb, masks, self.samples, self.scene_seeds = [], [], [], []
+        self.object_rects: list[list[np.ndarray]] = []  # [scene][object] -> (K, 5)
+        self.object_parts: list[list[list[str]]] = []
+        self.scene_objects: list[list[str]] = []
+        for sp, index, _ in shard_names(self.config):
+            if sp != split:
+                continue
+            with np.load(self.root / f"{sp}-{index:04d}.npz") as z:
+                meta = read_json_array(z["meta"])
+                base = len(self.scene_seeds)
+                rgb.append(z["rgb"])
+                masks.append(z["mask"])
+                self.scene_seeds += z["scene_seed"].tolist()
+                rects, rs, ro = z["rects"], z["rect_scene"], z["rect_object"]
+            for s, objects in enumerate(meta["scene_objects"]):
+                self.scene_objects.append(objects)
+                sel = [(rs == s) & (ro == k) for k in range(len(objects))]
+                self.object_rects.append([rects[m] for m in sel])
+                parts = np.asarray(meta["rect_parts"], dtype=object)
+                self.object_parts.append([list(parts[m]) for m in sel])
+            for sample in meta["samples"]:
+                self.samples.append({**sample, "scene": base + sample["scene"]})
+        if limit is not None:
+            self.samples = self.samples[:limit]
+        self.rgb = np.concatenate(rgb) if rgb else np.zeros((0, 224, 224, 3), np.uint8)
+        self.masks = np.concatenate(masks) if masks else np.zeros((0, 224, 224), np.int8)
+
+    def __len__(self) -> int:
+        return len(self.samples)
+
+    def target_rects(self, i: int) -> np.ndarray:
+        """(K, 5) every ground-truth rectangle of sample ``i``'s target (for the metric)."""
+        s = self.samples[i]
+        return self.object_rects[s["scene"]][s["object"]]
+
+    def train_rects(self, i: int) -> np.ndarray:
+        """(K, 5) the rectangles the maps are made from: the named part's, else all."""
+        s = self.samples[i]
+        rects = self.target_rects(i)
+        if s["target_part"]:
+            parts = np.asarray(self.object_parts[s["scene"]][s["object"]])
+            rects = rects[parts == s["target_part"]]
+        return rects
+
+    def maps(self, i: int) -> np.ndarray:
+        """(4, h, w) float32 training maps of sample ``i`` over the crop."""
+        top, left, h, w = self.crop
+        rects = self.train_rects(i).copy()
+        rects[:, 0] -= left
+        rects[:, 1] -= top
+        size = (round(h * self.map_scale), round(w * self.map_scale))
+        return rects_to_maps(rects, size, self.map_scale)
+
+    def __getitem__(self, i: int) -> dict[str, Any]:
+        s = self.samples[i]
+        return {
+            "index": i,
+            "scene": s["scene"],
+            "image": torch.from_numpy(self.rgb[s["scene"]]).permute(2, 0, 1),  # (3, H, W) uint8
+            "instruction": s["instruction"],
+            "maps": torch.from_numpy(self.maps(i)),
+            "category_split": s["category_split"],
+        }
+
+
+def collate(items: list[dict[str, Any]]) -> dict[str, Any]:
+    """Batches samples, keeping each scene's image once (``image_index`` maps back)."""
+    scenes = list(dict.fromkeys(it["scene"] for it in items))
+    where = {s: k for k, s in enumerate(scenes)}
+    first = {it["scene"]: it["image"] for it in reversed(items)}
+    return {
+        "images": torch.stack([first[s] for s in scenes]),  # (S, 3, H, W) uint8
+        "image_index": torch.tensor([where[it["scene"]] for it in items]),  # (B,)
+        "instructions": [it["instruction"] for it in items],
+        "maps": torch.stack([it["maps"] for it in items]),  # (B, 4, h, w)
+        "index": torch.tensor([it["index"] for it in items]),
+        "category_split": [it["category_split"] for it in items],
+    }
+
+
+def scene_batches(dataset: GraspDataset, batch_size: int, seed: int | None) -> Iterator[list[int]]:
+    """Index batches of whole scenes, about ``batch_size`` samples each, shuffled by ``seed``
+    (None keeps dataset order)."""
+    by_scene: dict[int, list[int]] = {}
+    for i, s in enumerate(dataset.samples):
+        by_scene.setdefault(s["scene"], []).append(i)
+    groups = list(by_scene.values())
+    if seed is not None:
+        order = np.random.default_rng(seed).permutation(len(groups))
+        groups = [groups[k] for k in order]
+    batch: list[int] = []
+    for g in groups:
+        if batch and len(batch) + len(g) > batch_size:
+            yield batch
+            batch = []
+        batch += g
+    if batch:
+        yield batch
+
+
+def make_loader(
+    dataset: GraspDataset, batch_size: int = 32, seed: int | None = 0
+) -> torch.utils.data.DataLoader:
+    """A loader over :func:`scene_batches` (shuffled per ``seed``; None for evaluation)."""
+    batches = list(scene_batches(dataset, batch_size, seed))
+    return torch.utils.data.DataLoader(dataset, batch_sampler=batches, collate_fn=collate)

@@ -1,0 +1,106 @@
+"""Grasp rectangles to the four training maps and back (GR-ConvNet and LGD's convention).
+
+The maps of one sample are ``quality``, ``cos 2theta``, ``sin 2theta`` and ``width``: inside the
+*compact* rectangle of each ground-truth grasp (its opening shrunk to a third, full jaw height)
+quality is 1, the angle maps hold the doubled rectangle angle (so a grasp turned by pi maps to
+the same values) and width holds the opening divided by half the map height, clipped to [0, 1].
+Decoding smooths the maps with Gaussians (sigma 2 for quality, cos and sin, 1 for width) and
+takes the peaks of quality, as GR-ConvNet's ``post_process_output`` and ``detect_grasps`` do.
+"""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+from scipy import ndimage
+
+from s2g_bench.sim import rectangle
+
+MAP_NAMES = ("quality", "cos", "sin", "width")
+COMPACT = 1.0 / 3.0  # share of the opening the quality region covers
+
+
+def rects_to_maps(rects: np.ndarray, size: int | tuple[int, int], scale: float = 1.0) -> np.ndarray:
+    """Rasterises grasp rectangles into training maps.
+
+    Args:
+        rects: (K, 5) ``[cx, cy, angle, width, height]`` in source pixels.
+        size: Map side, or ``(height, width)``, pixels.
+        scale: Map pixels per source pixel (e.g. 0.5 for 224 -> 112).
+
+    Returns:
+        (4, H, W) float32: quality, cos 2theta, sin 2theta, width / (H / 2) clipped to 1.
+    """
+    rows, cols = (size, size) if isinstance(size, int) else size
+    maps = np.zeros((4, rows, cols), np.float32)
+    rects = np.asarray(rects, np.float64).reshape(-1, 5)
+    for cx, cy, angle, width, height in rects:
+        compact = np.array([cx * scale, cy * scale, angle, width * scale * COMPACT, height * scale])
+        poly = rectangle.corners(compact) - 0.5  # pixel centres sit at integer + 0.5
+        mask = np.zeros((rows, cols), np.uint8)
+        cv2.fillPoly(mask, [np.round(poly * 16).astype(np.int32)], 1, lineType=cv2.LINE_8, shift=4)
+        if not mask.any():  # sub-pixel rectangle: mark its centre pixel
+            u, v = int(cx * scale), int(cy * scale)
+            if 0 <= u < cols and 0 <= v < rows:
+                mask[v, u] = 1
+        on = mask.astype(bool)
+        maps[0][on] = 1.0
+        maps[1][on] = np.cos(2 * angle)
+        maps[2][on] = np.sin(2 * angle)
+        maps[3][on] = min(width * scale / (rows / 2), 1.0)
+    return maps
+
+
+def smooth_maps(maps: np.ndarray) -> np.ndarray:
+    """Gaussian-smoothed maps (..., 4, H, W) -> quality, angle (radians), width (map pixels)."""
+    maps = np.asarray(maps, np.float64)
+    size = maps.shape[-2]  # widths are normalised by half the map height
+    q = ndimage.gaussian_filter(maps[..., 0, :, :], 2.0, axes=(-2, -1))
+    # Smoothing cos and sin (not the angle) keeps the direction where the maps fade to 0.
+    cos2 = ndimage.gaussian_filter(maps[..., 1, :, :], 2.0, axes=(-2, -1))
+    sin2 = ndimage.gaussian_filter(maps[..., 2, :, :], 2.0, axes=(-2, -1))
+    angle = 0.5 * np.arctan2(sin2, cos2)
+    width = ndimage.gaussian_filter(maps[..., 3, :, :], 1.0, axes=(-2, -1)) * (size / 2)
+    return np.stack([q, angle, width], axis=-3)
+
+
+def peak_local_max(
+    image: np.ndarray, num_peaks: int = 1, min_distance: int = 5, threshold_abs: float = -np.inf
+) -> np.ndarray:
+    """Row-column peaks of a 2-D map, strongest first (scikit-image's ``peak_local_max``).
+
+    Returns:
+        (P, 2) int ``(row, col)``; the global maximum first, so ``num_peaks=1`` is the argmax.
+    """
+    local = ndimage.maximum_filter(image, size=2 * min_distance + 1, mode="nearest") == image
+    rows, cols = np.nonzero(local & (image >= threshold_abs))
+    if rows.size == 0:
+        rows, cols = np.unravel_index(np.argmax(image), image.shape)
+        rows, cols = np.atleast_1d(rows), np.atleast_1d(cols)
+    order = np.lexsort((cols, rows, -image[rows, cols]))[:num_peaks]
+    return np.stack([rows[order], cols[order]], axis=1)
+
+
+def maps_to_rects(
+    maps: np.ndarray, scale: float = 1.0, height_ratio: float = 0.5, num: int = 1
+) -> np.ndarray:
+    """Decodes one sample's predicted maps into its best rectangles.
+
+    Args:
+        maps: (4, H, W) raw map predictions (quality, cos 2theta, sin 2theta, width).
+        scale: Map pixels per output pixel (as in :func:`rects_to_maps`).
+        height_ratio: Jaw height as a share of the predicted opening.
+        num: Number of rectangles, strongest quality peak first.
+
+    Returns:
+        (num, 5) float32 ``[cx, cy, angle, width, height]`` in output pixels.
+    """
+    q, angle, width = smooth_maps(maps)
+    peaks = peak_local_max(q, num_peaks=num)
+    out = []
+    for r, c in peaks:
+        w = max(float(width[r, c]), 1.0) / scale
+        out.append([(c + 0.5) / scale, (r + 0.5) / scale, angle[r, c], w, w * height_ratio])
+    rects = np.asarray(out, np.float32)
+    rects[:, 2] = rectangle.wrap_angle(rects[:, 2])
+    return rects

@@ -1,0 +1,61 @@
+"""Deterministic, atomic ``.npz`` shards and their hashes.
+
+``np.savez_compressed`` stamps each member with the current time, so two runs give different
+bytes; :func:`write_npz` writes the same members through :mod:`zipfile` with a fixed date, a
+fixed order and a fixed compression level, to a temporary file renamed into place, so a shard
+either exists whole or not at all. The result reads back with ``np.load``.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import io
+import json
+import os
+import zipfile
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+_DATE = (1980, 1, 1, 0, 0, 0)
+
+
+def write_npz(path: Path, arrays: dict[str, np.ndarray]) -> None:
+    """Writes ``arrays`` to ``path`` atomically and byte-for-byte reproducibly."""
+    path = Path(path)
+    tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
+    with zipfile.ZipFile(tmp, "w") as zf:
+        for name in sorted(arrays):
+            buf = io.BytesIO()
+            np.lib.format.write_array(buf, np.ascontiguousarray(arrays[name]), allow_pickle=False)
+            info = zipfile.ZipInfo(f"{name}.npy", date_time=_DATE)
+            info.compress_type = zipfile.ZIP_DEFLATED
+            info.external_attr = 0o644 << 16
+            zf.writestr(info, buf.getvalue(), compresslevel=6)
+    os.replace(tmp, path)
+
+
+def write_json(path: Path, obj: Any) -> None:
+    """Writes JSON atomically (sorted keys, so equal content gives equal bytes)."""
+    path = Path(path)
+    tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
+    tmp.write_text(json.dumps(obj, indent=1, sort_keys=True) + "\n")
+    os.replace(tmp, path)
+
+
+def json_array(obj: Any) -> np.ndarray:
+    """JSON metadata as a uint8 array, to sit in an ``.npz`` beside the numeric arrays."""
+    return np.frombuffer(json.dumps(obj, sort_keys=True).encode(), np.uint8)
+
+
+def read_json_array(arr: np.ndarray) -> Any:
+    return json.loads(bytes(np.asarray(arr, np.uint8)).decode())
+
+
+def sha256(path: Path) -> str:
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()

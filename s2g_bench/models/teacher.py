@@ -1,0 +1,172 @@
+"""The text-conditioned grasp detector (the teacher, LGD's role).
+
+Image path: crop the 224x224 head-camera image to the table (``crop``), a U-shaped encoder to a
+bottleneck at 1/16 resolution, a decoder back to 1/2 and the grasp head. Language path: token
+features (B, T, 384) with a mask (frozen MiniLM for text; any 384-wide sequence whose first
+token is a summary, e.g. the speech student's), ALBEF-style fusion with the bottleneck's tokens
+-> the fused [CLS] (B, 384), injected into the bottleneck by FiLM (``x * (1 + gamma) + beta``)
+and a 3x3 convolution. Unlike LGD's released code, the [CLS] really reaches the image features.
+
+The no-language ablation (``use_language=False``) is the same network fed the tokens of the
+empty text, so its grasps cannot depend on the words.
+
+Typical use::
+
+    model = Teacher(TeacherConfig())
+    tokens, mask = model.text_tokens(["grasp the mug by its handle"])
+    out = model(images, tokens, mask)       # {"maps": (B, 4, 80, 112), "cls": (B, 384)}
+    rects = model.predict(images, texts)    # (B, 5) top-1 rectangles, 224-image pixels
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import asdict, dataclass
+
+import numpy as np
+import torch
+from torch import nn
+from torch.nn import functional as F
+
+from s2g_bench.errors import ConfigError
+from s2g_bench.models.fusion import TOKEN_DIM, Fusion
+from s2g_bench.models.heads import GraspHead
+from s2g_bench.models.unet import Decoder, Encoder, conv_bn
+
+
+@dataclass(frozen=True)
+class TeacherConfig:
+    """Architecture and pre/post-processing of the teacher.
+
+    Attributes:
+        widths: Channels of the four encoder stages (the decoder mirrors them).
+        crop: ``(top, left, height, width)`` of the 224x224 image the network sees, pixels;
+            both sides divisible by 16. Maps come out at half of it.
+        fusion_heads: Attention heads of the fusion.
+        fusion_layers: Fusion layers.
+        use_language: False for the no-language ablation.
+        height_ratio: Jaw height of a predicted rectangle as a share of its opening.
+    """
+
+    widths: tuple[int, ...] = (16, 32, 64, 128)
+    crop: tuple[int, int, int, int] = (40, 0, 160, 224)
+    fusion_heads: int = 6
+    fusion_layers: int = 1
+    use_language: bool = True
+    height_ratio: float = 0.5
+
+    def __post_init__(self) -> None:
+        if len(self.widths) != 4 or min(self.widths) < 4:
+            raise ConfigError(f"widths must be 4 stage widths >= 4, got {self.widths}")
+        if self.crop[2] % 16 or self.crop[3] % 16:
+            raise ConfigError(f"crop height and width must be divisible by 16, got {self.crop}")
+
+    def to_json(self) -> dict:
+        return asdict(self)
+
+    @classmethod
+    def from_json(cls, d: dict) -> TeacherConfig:
+        return cls(**{k: tuple(v) if isinstance(v, list) else v for k, v in d.items()})
+
+    @property
+    def map_scale(self) -> float:
+        """Map pixels per image pixel."""
+        return 0.5
+
+
+class Teacher(nn.Module):
+    """See the module docstring. Inputs: images (B, 3, 224, 224) uint8 or float in [0, 1]."""
+
+    def __init__(self, cfg: TeacherConfig | None = None) -> None:
+        super().__init__()
+        self.cfg = cfg = cfg or TeacherConfig()
+        c = cfg.widths[-1]
+        self.encoder = Encoder(3, cfg.widths)
+        self.fusion = Fusion(c, TOKEN_DIM, cfg.fusion_heads, cfg.fusion_layers)
+        self.film = nn.Linear(TOKEN_DIM, 2 * c)
+        nn.init.zeros_(self.film.weight)
+        nn.init.zeros_(self.film.bias)
+        self.inject = conv_bn(c, c)
+        self.decoder = Decoder(cfg.widths)
+        self.head = GraspHead(cfg.widths[1])
+
+    # --- pieces -------------------------------------------------------------------------------
+    def preprocess(self, images: torch.Tensor) -> torch.Tensor:
+        """(B, 3, 224, 224) uint8 or [0, 1] float -> cropped, centred float (B, 3, h, w)."""
+        top, left, h, w = self.cfg.crop
+        x = images[..., top : top + h, left : left + w]
+        x = x.float() / 255.0 if x.dtype == torch.uint8 else x.float()
+        return x - 0.5
+
+    def text_tokens(self, texts: Sequence[str]) -> tuple[torch.Tensor, torch.Tensor]:
+        """Frozen MiniLM token features (B, T, 384) and mask; the empty text without language."""
+        from s2g_bench.models.text_encoder import shared_text_encoder
+
+        texts = list(texts) if self.cfg.use_language else [""] * len(texts)
+        return shared_text_encoder().tokens(texts)
+
+    def encode_image(self, images: torch.Tensor) -> list[torch.Tensor]:
+        """Encoder features [H/2, H/4, H/8, H/16] of the preprocessed crop."""
+        return self.encoder(self.preprocess(images))
+
+    def encode_cls(
+        self, feats: list[torch.Tensor], tokens: torch.Tensor, mask: torch.Tensor
+    ) -> torch.Tensor:
+        """Fused [CLS] (B, 384) of a token sequence (B, T, 384) with mask (B, T) and the image."""
+        return self.fusion(tokens, mask, feats[-1])
+
+    @torch.no_grad()
+    def encode_text(self, images: torch.Tensor, texts: Sequence[str]) -> torch.Tensor:
+        """The fused [CLS] (B, 384) of one text per image: what the speech student distils."""
+        tokens, mask = self.text_tokens(texts)
+        return self.encode_cls(self.encode_image(images), tokens, mask)
+
+    def decode(self, feats: list[torch.Tensor], cls: torch.Tensor) -> torch.Tensor:
+        """Maps (B, 4, h/2, w/2) from encoder features and a [CLS] injected at the bottleneck.
+
+        ``feats`` and ``cls`` must have the same batch; :meth:`forward` repeats a scene's
+        features for each of its instructions (``image_index``).
+        """
+        gamma, beta = self.film(cls)[:, :, None, None].chunk(2, dim=1)
+        bottleneck = self.inject(feats[-1] * (1 + gamma) + beta)
+        maps = self.head(self.decoder(bottleneck, feats[:-1]))  # (B, 4, h/4, w/4)
+        return F.interpolate(maps, scale_factor=2.0, mode="bilinear", align_corners=False)
+
+    # --- whole model --------------------------------------------------------------------------
+    def forward(
+        self,
+        images: torch.Tensor,
+        tokens: torch.Tensor | None = None,
+        mask: torch.Tensor | None = None,
+        cls: torch.Tensor | None = None,
+        image_index: torch.Tensor | None = None,
+    ) -> dict[str, torch.Tensor]:
+        """Maps from images and either a token sequence (with mask) or a given [CLS].
+
+        Args:
+            images: (S, 3, 224, 224) uint8 or [0, 1] float.
+            tokens: (B, T, 384) token features; ``mask`` (B, T) bool, True on real tokens.
+            cls: (B, 384) a [CLS] to use instead of fusing ``tokens``.
+            image_index: (B,) long, which image each instruction is about (several
+                instructions per scene share one pass of the encoder); None when B == S.
+
+        Returns:
+            ``{"maps": (B, 4, h, w), "cls": (B, 384)}`` with (h, w) half the crop's size.
+        """
+        feats = self.encode_image(images)
+        if image_index is not None:
+            feats = [f[image_index] for f in feats]
+        if cls is None:
+            if tokens is None or mask is None:
+                raise ConfigError("pass tokens and mask, or cls")
+            cls = self.encode_cls(feats, tokens, mask)
+        return {"maps": self.decode(feats, cls), "cls": cls}
+
+    @torch.no_grad()
+    def predict(self, images: torch.Tensor, texts: Sequence[str]) -> np.ndarray:
+        """Top-1 rectangles (B, 5) ``[cx, cy, angle, width, height]`` in 224-image pixels."""
+        from s2g_bench.models.postprocess import maps_to_image_rects
+
+        tokens, mask = self.text_tokens(texts)
+        maps = self(images, tokens, mask)["maps"]
+        return maps_to_image_rects(maps.cpu().numpy(), self.cfg)

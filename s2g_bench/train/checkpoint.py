@@ -1,0 +1,125 @@
+"""Checkpoints and shipped weights: safetensors for tensors, JSON for everything else.
+
+A training checkpoint is ``ckpt-{epoch:03d}.safetensors`` (model weights under ``model.``, the
+optimizer's tensors under ``optim.``, torch's RNG state) beside ``ckpt-{epoch:03d}.json`` (the
+configs, epoch, optimizer scalars, numpy RNG state, history and the safetensors file's sha256).
+Both are written to temporary files and renamed; the JSON goes last and names the hash, so a
+checkpoint whose tensors were cut short or altered fails to load with :class:`CheckpointError`.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+from typing import Any
+
+import torch
+from safetensors import SafetensorError
+from safetensors.torch import load_file, save_file
+
+from s2g_bench.data.shards import sha256, write_json
+from s2g_bench.errors import CheckpointError
+
+
+def _save_tensors(
+    path: Path, tensors: dict[str, torch.Tensor], metadata: dict[str, str] | None = None
+) -> None:
+    tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
+    save_file({k: v.detach().contiguous().cpu() for k, v in tensors.items()}, str(tmp), metadata)
+    os.replace(tmp, path)
+
+
+def load_tensors(path: Path, expected_sha256: str | None = None) -> dict[str, torch.Tensor]:
+    """Reads a safetensors file, raising :class:`CheckpointError` if missing or corrupt."""
+    path = Path(path)
+    if not path.exists():
+        raise CheckpointError(f"checkpoint file not found: {path}")
+    if expected_sha256 is not None and sha256(path) != expected_sha256:
+        raise CheckpointError(f"{path}: sha256 does not match its record; the file is corrupt")
+    try:
+        return load_file(str(path))
+    except (SafetensorError, OSError, ValueError) as exc:
+        raise CheckpointError(f"{path}: not a readable safetensors file ({exc})") from exc
+
+
+def save_checkpoint(
+    folder: Path,
+    epoch: int,
+    model: torch.nn.Module,
+    optimizer: torch.optim.Optimizer,
+    state: dict[str, Any],
+) -> Path:
+    """Writes the checkpoint of a finished ``epoch``; returns its JSON path."""
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    tensors = {f"model.{k}": v for k, v in model.state_dict().items()}
+    opt = optimizer.state_dict()
+    scalars: dict[str, dict[str, Any]] = {}
+    for pid, pstate in opt["state"].items():
+        for name, value in pstate.items():
+            if torch.is_tensor(value):
+                tensors[f"optim.{pid}.{name}"] = value
+            else:
+                scalars.setdefault(str(pid), {})[name] = value
+    tensors["rng.torch"] = torch.get_rng_state()
+    st_path = folder / f"ckpt-{epoch:03d}.safetensors"
+    _save_tensors(st_path, tensors)
+    record = {
+        **state,
+        "epoch": epoch,
+        "optimizer_param_groups": opt["param_groups"],
+        "optimizer_scalars": scalars,
+        "tensors": st_path.name,
+        "sha256": sha256(st_path),
+    }
+    json_path = folder / f"ckpt-{epoch:03d}.json"
+    write_json(json_path, record)
+    return json_path
+
+
+def latest_checkpoint(folder: Path) -> Path | None:
+    """The JSON of the newest checkpoint in ``folder``, or None."""
+    found = sorted(Path(folder).glob("ckpt-*.json"))
+    return found[-1] if found else None
+
+
+def load_checkpoint(
+    json_path: Path, model: torch.nn.Module, optimizer: torch.optim.Optimizer | None = None
+) -> dict[str, Any]:
+    """Restores model (and optimizer, torch RNG) from a checkpoint; returns its JSON record.
+
+    Raises:
+        CheckpointError: the JSON or tensors are missing, corrupt or do not fit the model.
+    """
+    json_path = Path(json_path)
+    try:
+        record = json.loads(json_path.read_text())
+    except (OSError, json.JSONDecodeError) as exc:
+        raise CheckpointError(f"{json_path}: unreadable checkpoint record ({exc})") from exc
+    tensors = load_tensors(json_path.parent / record["tensors"], record["sha256"])
+    weights = {k[6:]: v for k, v in tensors.items() if k.startswith("model.")}
+    try:
+        model.load_state_dict(weights)
+    except RuntimeError as exc:
+        raise CheckpointError(f"{json_path}: weights do not fit the model ({exc})") from exc
+    if optimizer is not None:
+        state: dict[int, dict[str, Any]] = {}
+        for k, v in tensors.items():
+            if k.startswith("optim."):
+                _, pid, name = k.split(".", 2)
+                state.setdefault(int(pid), {})[name] = v
+        for pid, extra in record["optimizer_scalars"].items():
+            state.setdefault(int(pid), {}).update(extra)
+        optimizer.load_state_dict(
+            {"state": state, "param_groups": record["optimizer_param_groups"]}
+        )
+    if "rng.torch" in tensors:
+        torch.set_rng_state(tensors["rng.torch"])
+    return record
+
+
+def save_weights(path: Path, model: torch.nn.Module, metadata: dict[str, str] | None = None) -> str:
+    """Writes a shipped model's weights (safetensors); returns their sha256."""
+    _save_tensors(Path(path), model.state_dict(), metadata)
+    return sha256(path)

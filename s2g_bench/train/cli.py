@@ -1,0 +1,126 @@
+"""``s2g-bench train-teacher`` and ``s2g-bench eval-teacher``.
+
+Until the lead wires them into ``s2g_bench/cli.py`` (via :func:`add_subcommands`), run
+``python -m s2g_bench.train.cli train-teacher ...``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+
+def _cmd_train(args: argparse.Namespace) -> int:
+
+    from s2g_bench.data.dataset import load_data_config
+    from s2g_bench.models.teacher import Teacher, TeacherConfig
+    from s2g_bench.train.checkpoint import load_checkpoint
+    from s2g_bench.train.policy import export_teacher
+    from s2g_bench.train.teacher import TrainConfig, train_teacher
+
+    model_cfg = TeacherConfig(use_language=not args.no_language)
+    cfg = TrainConfig(
+        data=str(args.data),
+        out=str(args.out),
+        model=model_cfg,
+        epochs=args.epochs,
+        batch_size=args.batch_size,
+        lr=args.lr,
+        seed=args.seed,
+        threads=args.threads,
+        train_limit=args.train_limit,
+    )
+    last = train_teacher(cfg, progress=not args.quiet)
+    if args.export:
+        model = Teacher(model_cfg)
+        record = load_checkpoint(last, model)
+        what = (
+            "The no-language ablation: the teacher's network and training, fed the empty "
+            "text, so its grasps cannot depend on the words."
+            if args.no_language
+            else "The text-conditioned grasp detector (LGD's role in Speech2Grasp), trained from "
+            "scratch on the simulator's dataset."
+        )
+        card = {
+            "name": Path(args.export).name,
+            "description": what,
+            "data": load_data_config(args.data).to_json(),
+            "train": cfg.to_json(),
+            "history": record["history"],
+            "command": " ".join(["s2g-bench", *sys.argv[1:]]),
+        }
+        export_teacher(model, Path(args.export), card)
+        print(f"exported {args.export}")
+    return 0
+
+
+def _cmd_eval(args: argparse.Namespace) -> int:
+    import torch
+
+    from s2g_bench.data.dataset import GraspDataset
+    from s2g_bench.train.evaluate import evaluate_model
+    from s2g_bench.train.policy import load_teacher
+
+    torch.set_num_threads(args.threads)
+    model = load_teacher(args.policy)
+    ds = GraspDataset(args.data, args.split, model.cfg.crop, model.cfg.map_scale)
+    result = evaluate_model(model, ds, progress=not args.quiet)
+    print(json.dumps(result["aggregated"]))
+    if args.out:
+        Path(args.out).parent.mkdir(parents=True, exist_ok=True)
+        Path(args.out).write_text(json.dumps(result, indent=1) + "\n")
+    if args.update_card:
+        from s2g_bench.train.policy import policy_path, update_card
+
+        command = (
+            f"s2g-bench eval-teacher --policy {args.policy} --split {args.split} "
+            f"--threads {args.threads}"
+        )
+        update_card(
+            policy_path(args.policy),
+            {f"{args.split}_metrics": result["aggregated"], "eval_command": command},
+        )
+    return 0
+
+
+def add_subcommands(sub: argparse._SubParsersAction) -> None:
+    """Adds ``train-teacher`` and ``eval-teacher`` to the ``s2g-bench`` parser."""
+    from s2g_bench.paths import cache_dir
+
+    default_data = str(cache_dir() / "datasets" / "s2g-grasp-15k")
+    p = sub.add_parser("train-teacher", help="train the text-conditioned grasp detector")
+    p.add_argument("--data", default=default_data, help="dataset folder (from generate)")
+    p.add_argument("--out", default=str(cache_dir() / "runs" / "teacher"), help="run folder")
+    p.add_argument("--epochs", type=int, default=6)
+    p.add_argument("--batch-size", type=int, default=32)
+    p.add_argument("--lr", type=float, default=2e-3)
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--threads", type=int, default=2)
+    p.add_argument("--train-limit", type=int, default=None, help="use the first N train samples")
+    p.add_argument("--no-language", action="store_true", help="the no-language ablation")
+    p.add_argument("--export", default=None, help="write the final weights and card here")
+    p.add_argument("--quiet", action="store_true")
+    p.set_defaults(func=_cmd_train)
+
+    p = sub.add_parser("eval-teacher", help="S / U / H of a teacher on a dataset split")
+    p.add_argument("--policy", default="teacher", help="policy name under policies/ or a folder")
+    p.add_argument("--data", default=default_data)
+    p.add_argument("--split", default="test", choices=["train", "val", "test"])
+    p.add_argument("--threads", type=int, default=2)
+    p.add_argument("--out", default=None, help="write per-sample results (JSON) here")
+    p.add_argument("--update-card", action="store_true", help="store the figures in card.json")
+    p.add_argument("--quiet", action="store_true")
+    p.set_defaults(func=_cmd_eval)
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="s2g-bench")
+    add_subcommands(parser.add_subparsers(dest="command", required=True))
+    args = parser.parse_args(argv)
+    return int(args.func(args) or 0)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

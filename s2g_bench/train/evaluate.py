@@ -1,0 +1,73 @@
+"""Scoring a teacher on a split: top-1 rectangles, the success rule, S / U / H.
+
+The output schema (as ``lerobot-eval``'s ``eval_info.json``): ``per_sample`` rows (index,
+scene seed, target, category split, instruction, predicted rectangle, success) and
+``aggregated`` (S, U, H, counts). Evaluation is deterministic given weights, data and
+``threads``.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import torch
+
+from s2g_bench.bench.metrics import grasp_success, seen_unseen
+from s2g_bench.data.dataset import GraspDataset, collate, make_loader
+from s2g_bench.models.postprocess import maps_to_image_rects
+from s2g_bench.models.teacher import Teacher
+
+
+@torch.no_grad()
+def predict_split(
+    model: Teacher,
+    ds: GraspDataset,
+    instructions: list[str] | None = None,
+    batch_size: int = 32,
+    progress: bool = False,
+    indices: list[int] | None = None,
+) -> np.ndarray:
+    """Top-1 rectangles (N, 5) for every sample (or only ``indices``; other rows stay 0), with
+    each sample's own instructions or ``instructions`` (one per sample of ``ds``)."""
+    from tqdm import tqdm
+
+    model.eval()
+    preds = np.zeros((len(ds), 5), np.float32)
+    loader = make_loader(ds, batch_size, seed=None)
+    if indices is not None:
+        keep = set(indices)
+        batches = [[i for i in b if i in keep] for b in loader.batch_sampler]
+        loader = torch.utils.data.DataLoader(
+            ds, batch_sampler=[b for b in batches if b], collate_fn=collate
+        )
+    for batch in tqdm(loader, disable=not progress, desc="predict"):
+        idx = batch["index"].numpy()
+        texts = batch["instructions"] if instructions is None else [instructions[i] for i in idx]
+        tokens, mask = model.text_tokens(texts)
+        maps = model(batch["images"], tokens, mask, image_index=batch["image_index"])["maps"]
+        preds[idx] = maps_to_image_rects(maps.numpy(), model.cfg)
+    return preds
+
+
+def evaluate_model(model: Teacher, ds: GraspDataset, progress: bool = False) -> dict[str, Any]:
+    """Per-sample results and S / U / H of ``model`` on ``ds``."""
+    preds = predict_split(model, ds, progress=progress)
+    rows = []
+    for i, s in enumerate(ds.samples):
+        ok = grasp_success(preds[i], ds.target_rects(i))
+        rows.append(
+            {
+                "index": i,
+                "scene_seed": ds.scene_seeds[s["scene"]],
+                "target": s["target"],
+                "category_split": s["category_split"],
+                "instruction": s["instruction"],
+                "n_objects": len(ds.scene_objects[s["scene"]]),
+                "pred": [round(float(v), 4) for v in preds[i]],
+                "success": bool(ok),
+            }
+        )
+    agg = seen_unseen([r["success"] for r in rows], [r["category_split"] for r in rows])
+    agg["success"] = float(np.mean([r["success"] for r in rows])) if rows else float("nan")
+    return {"per_sample": rows, "aggregated": agg}

@@ -1,0 +1,146 @@
+"""Shipped teachers: ``policies/<name>/`` holds ``model.safetensors``, ``card.json`` and a README.
+
+``card.json`` records the architecture (``model``), the data and training configs, the test
+metrics and the command that reproduces them; :func:`load_teacher` rebuilds the network from
+it and checks the weights' sha256.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+from s2g_bench.data.shards import write_json
+from s2g_bench.errors import CheckpointError
+from s2g_bench.models.teacher import Teacher, TeacherConfig
+from s2g_bench.paths import policies_dir
+from s2g_bench.train.checkpoint import load_tensors, save_weights
+
+
+def policy_path(name_or_path: str | Path) -> Path:
+    """A policy folder: a path as given, else ``policies/<name>``."""
+    p = Path(name_or_path)
+    return p if p.is_dir() else policies_dir() / str(name_or_path)
+
+
+def load_teacher(name_or_path: str | Path) -> Teacher:
+    """The teacher stored in a policy folder, in eval mode.
+
+    Raises:
+        CheckpointError: the card or weights are missing or corrupt.
+    """
+    folder = policy_path(name_or_path)
+    try:
+        card = json.loads((folder / "card.json").read_text())
+    except (OSError, json.JSONDecodeError) as exc:
+        raise CheckpointError(f"{folder}: no readable card.json ({exc})") from exc
+    model = Teacher(TeacherConfig.from_json(card["model"]))
+    weights = load_tensors(folder / "model.safetensors", card.get("weights_sha256"))
+    try:
+        model.load_state_dict(weights)
+    except RuntimeError as exc:
+        raise CheckpointError(f"{folder}: weights do not fit the card's model ({exc})") from exc
+    return model.eval()
+
+
+def export_teacher(model: Teacher, folder: Path, card: dict[str, Any]) -> Path:
+    """Writes ``model.safetensors`` and ``card.json`` (with the weights' sha256)."""
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    digest = save_weights(folder / "model.safetensors", model)
+    params = sum(p.numel() for p in model.parameters())
+    write_json(
+        folder / "card.json",
+        {**card, "model": model.cfg.to_json(), "parameters": params, "weights_sha256": digest},
+    )
+    return folder
+
+
+def update_card(folder: Path, fields: dict[str, Any]) -> None:
+    """Merges ``fields`` into a policy's ``card.json`` and rewrites its README from the card."""
+    folder = Path(folder)
+    card = json.loads((folder / "card.json").read_text())
+    card.update(fields)
+    write_json(folder / "card.json", card)
+    (folder / "README.md").write_text(render_readme(card))
+
+
+def _fmt(x: Any) -> str:
+    return f"{x:.3f}" if isinstance(x, float) else str(x)
+
+
+def render_readme(card: dict[str, Any]) -> str:
+    """A human-readable card from ``card.json`` (the JSON is the source of truth)."""
+    t, d, m = card["train"], card["data"], card["model"]
+    lines = [
+        f"# {card['name']}",
+        "",
+        card.get("description", ""),
+        "",
+        "## Model",
+        f"U-shaped encoder-decoder (widths {m['widths']}), frozen all-MiniLM-L6-v2 tokens, "
+        f"ALBEF-style fusion ({m['fusion_layers']} layer, {m['fusion_heads']} heads) whose [CLS] "
+        f"is injected into the bottleneck by FiLM; use_language={m['use_language']}; "
+        f"{card['parameters']:,} trained parameters. Input: the 224x224 RGB image cropped to "
+        f"{m['crop']} (top, left, height, width); maps at half that resolution.",
+        "",
+        "## Data",
+        f"`s2g-bench generate --size {sum(d['samples'].values())} --seed {d['seed']}` "
+        f"(samples {d['samples']}, {d['samples_per_shard']} a shard, objects {d['num_objects']}).",
+        "",
+        "## Training",
+        f"{t['epochs']} epochs, batch {t['batch_size']}, AdamW lr {t['lr']} (warm-up, cosine), "
+        f"weight decay {t['weight_decay']}, seed {t['seed']}, {t['threads']} CPU thread(s).",
+        "",
+        "```",
+        card.get("command", ""),
+        "```",
+        "",
+    ]
+    for row in card.get("history", []):
+        lines.append(
+            f"- epoch {row['epoch']}: train loss {row['train_loss']:.4f}, "
+            f"val success {_fmt(row['val']['success'])}, {row['seconds']} s"
+        )
+    if "test_metrics" in card:
+        tm = card["test_metrics"]
+        lines += [
+            "",
+            "## Test split (top-1, IoU > 0.25 and angle within 30 degrees)",
+            "",
+            "| S | U | H | n seen | n unseen |",
+            "|---|---|---|---|---|",
+            f"| {_fmt(tm['S'])} | {_fmt(tm['U'])} | {_fmt(tm['H'])} | {tm['n_seen']} | "
+            f"{tm['n_unseen']} |",
+            "",
+            "```",
+            card.get("eval_command", ""),
+            "```",
+        ]
+    if "language_controls" in card:
+        lc = card["language_controls"]
+        lines += [
+            "",
+            f"## Language controls (test scenes with >= {lc['min_objects']} objects, "
+            f"{lc['samples']} samples)",
+            "",
+            f"- named target: S {_fmt(lc['named']['S'])}, U {_fmt(lc['named']['U'])}",
+        ]
+        if "nolang" in lc:
+            lines.append(
+                f"- no-language ablation: S {_fmt(lc['nolang']['S'])}, "
+                f"U {_fmt(lc['nolang']['U'])} (seen ratio "
+                f"{_fmt(lc['seen_ratio_named_over_nolang'])})"
+            )
+        sw = lc["swapped"]
+        lines += [
+            f"- another object's instruction ({sw['pairs']} pairs): lands on that object "
+            f"{_fmt(sw['on_other_object'])}, stays on the first {_fmt(sw['on_original_object'])}, "
+            f"succeeds on the other {_fmt(sw['other_success'])}",
+            "",
+            "```",
+            lc.get("command", ""),
+            "```",
+        ]
+    return "\n".join(lines) + "\n"

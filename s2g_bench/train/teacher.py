@@ -1,0 +1,146 @@
+"""Training the teacher: the map MSE over scene-grouped batches, a checkpoint every epoch.
+
+``train_teacher(cfg)`` resumes from the newest checkpoint in ``cfg.out`` when there is one
+(same config required), so a killed run continues where its last finished epoch left it. The
+order of batches in epoch ``e`` depends only on ``(seed, e)``, and torch's RNG state is in the
+checkpoint, so a resumed run repeats an uninterrupted one's batches.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+
+from s2g_bench.data.dataset import GraspDataset, make_loader
+from s2g_bench.errors import ConfigError
+from s2g_bench.models.teacher import Teacher, TeacherConfig
+from s2g_bench.train.checkpoint import latest_checkpoint, load_checkpoint, save_checkpoint
+
+
+@dataclass(frozen=True)
+class TrainConfig:
+    """How the teacher is trained.
+
+    Attributes:
+        data: Dataset folder (from ``s2g-bench generate``).
+        out: Run folder for checkpoints and the log.
+        model: Architecture (``use_language=False`` for the ablation).
+        epochs: Passes over the train split.
+        batch_size: Samples a batch (whole scenes; a batch may hold a few fewer).
+        lr: Peak AdamW learning rate (linear warm-up over 200 steps, cosine decay).
+        weight_decay: AdamW weight decay.
+        seed: Initialisation and batch-order seed.
+        threads: torch CPU threads.
+        train_limit: Use only the first N train samples (None: all).
+        val_limit: Samples of the val split scored after each epoch.
+    """
+
+    data: str
+    out: str
+    model: TeacherConfig = field(default_factory=TeacherConfig)
+    epochs: int = 6
+    batch_size: int = 32
+    lr: float = 2e-3
+    weight_decay: float = 1e-4
+    seed: int = 0
+    threads: int = 2
+    train_limit: int | None = None
+    val_limit: int = 300
+
+    def to_json(self) -> dict[str, Any]:
+        d = asdict(self)
+        d["model"] = self.model.to_json()
+        return d
+
+
+POSITIVE_WEIGHT = 10.0  # weight of the quality map's positive pixels
+
+
+def map_loss(pred: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
+    """The grasp loss: squared errors of the four maps (B, 4, h, w).
+
+    Quality: MSE over every pixel, positives weighted ``POSITIVE_WEIGHT`` (they cover ~0.3% of
+    a map here: the objects are small in the image). cos, sin and width: MSE over the positive
+    pixels only, where they are defined (elsewhere their target 0 means nothing, and plain MSE
+    there drove the predicted widths to 0).
+    """
+    pos = (target[:, 0] > 0).float()  # (B, h, w)
+    weight = 1.0 + (POSITIVE_WEIGHT - 1.0) * pos
+    quality = ((pred[:, 0] - target[:, 0]).pow(2) * weight).mean()
+    rest = ((pred[:, 1:] - target[:, 1:]).pow(2).sum(1) * pos).sum() / pos.sum().clamp(min=1.0)
+    return quality + rest
+
+
+def _lr_at(step: int, total: int, peak: float) -> float:
+    warm = min(200, max(1, total // 10))
+    if step < warm:
+        return peak * (step + 1) / warm
+    return 0.5 * peak * (1 + math.cos(math.pi * (step - warm) / max(1, total - warm)))
+
+
+def train_teacher(cfg: TrainConfig, progress: bool = True) -> Path:
+    """Trains (or resumes) a teacher; returns the newest checkpoint's JSON path."""
+    from tqdm import tqdm
+
+    if cfg.epochs < 1:
+        raise ConfigError(f"epochs must be >= 1, got {cfg.epochs}")
+    torch.set_num_threads(cfg.threads)
+    out = Path(cfg.out)
+    out.mkdir(parents=True, exist_ok=True)
+    torch.manual_seed(cfg.seed)
+    model = Teacher(cfg.model)
+    optimizer = torch.optim.AdamW(model.parameters(), lr=cfg.lr, weight_decay=cfg.weight_decay)
+    history: list[dict[str, Any]] = []
+    start = 0
+    last = latest_checkpoint(out)
+    if last is not None:
+        record = load_checkpoint(last, model, optimizer)
+        now = json.loads(json.dumps(cfg.to_json()))  # as stored: tuples become lists
+        same = {**record["train_config"], "out": cfg.out} == now  # the folder may move
+        if not same:
+            raise ConfigError(f"{out} holds a run with another config; pick a new --out")
+        start, history = record["epoch"] + 1, record["history"]
+    train = GraspDataset(cfg.data, "train", cfg.model.crop, cfg.model.map_scale, cfg.train_limit)
+    val = GraspDataset(cfg.data, "val", cfg.model.crop, cfg.model.map_scale, cfg.val_limit)
+    model.text_tokens(sorted({s["instruction"] for s in train.samples + val.samples}))  # warm cache
+    steps_per_epoch = len(list(make_loader(train, cfg.batch_size, 0).batch_sampler))
+    total = steps_per_epoch * cfg.epochs
+    for epoch in range(start, cfg.epochs):
+        model.train()
+        loader = make_loader(train, cfg.batch_size, seed=cfg.seed * 1000 + epoch)
+        t0, losses = time.time(), []
+        bar = tqdm(loader, desc=f"epoch {epoch + 1}/{cfg.epochs}", disable=not progress)
+        for k, batch in enumerate(bar):
+            for group in optimizer.param_groups:
+                group["lr"] = _lr_at(epoch * steps_per_epoch + k, total, cfg.lr)
+            tokens, mask = model.text_tokens(batch["instructions"])
+            out_ = model(batch["images"], tokens, mask, image_index=batch["image_index"])
+            loss = map_loss(out_["maps"], batch["maps"])
+            optimizer.zero_grad(set_to_none=True)
+            loss.backward()
+            optimizer.step()
+            losses.append(float(loss.detach()))
+            bar.set_postfix(loss=f"{np.mean(losses[-50:]):.4f}")
+        from s2g_bench.train.evaluate import evaluate_model
+
+        metrics = evaluate_model(model, val, progress=False)["aggregated"]
+        history.append(
+            {
+                "epoch": epoch,
+                "train_loss": float(np.mean(losses)),
+                "val": metrics,
+                "seconds": round(time.time() - t0, 1),
+            }
+        )
+        print(json.dumps(history[-1]), flush=True)
+        last = save_checkpoint(
+            out, epoch, model, optimizer, {"train_config": cfg.to_json(), "history": history}
+        )
+    return last

@@ -1,0 +1,86 @@
+"""Dataset generation (determinism, resume), the maps round trip and the loader's shapes."""
+
+import json
+
+import numpy as np
+import pytest
+
+from s2g_bench.bench.metrics import grasp_success
+from s2g_bench.data.dataset import GraspDataset, make_loader
+from s2g_bench.data.generate import DataConfig, generate
+from s2g_bench.data.grasp_maps import maps_to_rects, rects_to_maps
+from s2g_bench.data.shards import write_npz
+from s2g_bench.errors import ConfigError
+
+TINY = DataConfig(samples={"train": 6, "val": 2, "test": 4}, samples_per_shard=3)
+
+
+@pytest.fixture(scope="module")
+def tiny(tmp_path_factory):
+    root = tmp_path_factory.mktemp("data") / "a"
+    generate(root, TINY, progress=False)
+    return root
+
+
+def test_maps_round_trip():
+    for rect in (
+        [60.0, 40.0, 0.5, 24.0, 12.0],
+        [30.0, 70.0, -1.3, 16.0, 8.0],
+        [90, 20, 1.5, 30, 15],
+    ):
+        maps = rects_to_maps(np.array([rect]), (80, 112), 0.5)
+        back = maps_to_rects(maps, 0.5, height_ratio=0.5)[0]
+        assert np.hypot(*(back[:2] - rect[:2])) < 2.0
+        assert grasp_success(back, np.array([rect]))
+        assert maps[0].max() == 1.0 and np.all(np.abs(maps[1:3]) <= 1) and maps[3].max() <= 1
+
+
+def test_npz_writing_is_deterministic(tmp_path):
+    arrays = {"a": np.arange(10), "b": np.ones((3, 4), np.float32)}
+    write_npz(tmp_path / "x.npz", arrays)
+    write_npz(tmp_path / "y.npz", arrays)
+    assert (tmp_path / "x.npz").read_bytes() == (tmp_path / "y.npz").read_bytes()
+    with np.load(tmp_path / "x.npz") as z:
+        np.testing.assert_array_equal(z["a"], arrays["a"])
+
+
+def test_same_seed_same_bytes_and_resume(tiny, tmp_path):
+    manifest = json.loads((tiny / "manifest.json").read_text())
+    assert [r["samples"] for r in manifest["shards"]] == [3, 3, 2, 3, 1]
+    assert manifest["counts"]["train"]["unseen"] == manifest["counts"]["val"]["unseen"] == 0
+    # An interrupted run: only the first shard and the config exist, plus a torn temp file.
+    other = tmp_path / "b"
+    other.mkdir()
+    for name in ("config.json", "train-0000.npz"):
+        (other / name).write_bytes((tiny / name).read_bytes())
+    (other / "train-0001.npz").write_bytes((tiny / "train-0001.npz").read_bytes()[:100])
+    generate(other, TINY, progress=False)
+    for row in manifest["shards"]:
+        assert (other / row["file"]).read_bytes() == (tiny / row["file"]).read_bytes()
+    assert (other / "manifest.json").read_bytes() == (tiny / "manifest.json").read_bytes()
+
+
+def test_other_config_is_refused(tiny):
+    with pytest.raises(ConfigError):
+        generate(tiny, DataConfig(samples={"train": 6, "val": 2, "test": 4}, samples_per_shard=2))
+
+
+def test_dataset_and_loader_shapes(tiny):
+    ds = GraspDataset(tiny, "train")
+    assert len(ds) == 6
+    item = ds[0]
+    assert item["image"].shape == (3, 224, 224) and item["maps"].shape == (4, 80, 112)
+    assert ds.target_rects(0).shape[1] == 5 and len(ds.train_rects(0)) >= 1
+    s = ds.samples[0]
+    assert s["speech"] == {
+        "text": s["instruction"],
+        "voice": "joe",
+        "seed": s["speech"]["seed"],
+        "condition": "clean",
+    }
+    batch = next(iter(make_loader(ds, batch_size=4, seed=0)))
+    n = len(batch["instructions"])
+    assert batch["maps"].shape == (n, 4, 80, 112)
+    assert int(batch["image_index"].max()) < batch["images"].shape[0]
+    test = GraspDataset(tiny, "test")
+    assert {x["category_split"] for x in test.samples} <= {"seen", "unseen"}

@@ -1,0 +1,128 @@
+"""The teacher: shapes, gradients, the token API, checkpoints and the shipped weights' outputs."""
+
+from pathlib import Path
+
+import pytest
+import torch
+
+from s2g_bench.errors import CheckpointError
+from s2g_bench.models.teacher import Teacher, TeacherConfig
+from s2g_bench.paths import policies_dir
+from s2g_bench.train.checkpoint import latest_checkpoint, load_checkpoint, save_checkpoint
+from s2g_bench.train.teacher import map_loss
+
+GOLDEN = Path(__file__).parent / "golden" / "teacher_outputs.safetensors"
+
+
+def _images(n: int = 2, seed: int = 0) -> torch.Tensor:
+    g = torch.Generator().manual_seed(seed)
+    return torch.randint(0, 256, (n, 3, 224, 224), generator=g, dtype=torch.uint8)
+
+
+def test_forward_backward_and_token_api():
+    torch.manual_seed(0)
+    model = Teacher(TeacherConfig())
+    tokens, mask = model.text_tokens(["grasp the mug by its handle", "pick up the banana"])
+    assert tokens.shape[0] == 2 and tokens.shape[2] == 384 and mask.dtype == torch.bool
+    out = model(_images(1), tokens, mask, image_index=torch.tensor([0, 0]))
+    assert out["maps"].shape == (2, 4, 80, 112) and out["cls"].shape == (2, 384)
+    map_loss(out["maps"], torch.zeros_like(out["maps"])).backward()
+    assert model.encoder.stages[0][0].weight.grad is not None
+    assert model.fusion.image_proj.weight.grad is not None  # the [CLS] reaches the maps
+    # Any 384-wide sequence with a mask can stand in for text (the speech student's tokens),
+    # and a given [CLS] bypasses the fusion.
+    other = torch.randn(2, 5, 384)
+    out2 = model(_images(2), other, torch.ones(2, 5, dtype=torch.bool))
+    out3 = model(_images(2), cls=out2["cls"])
+    torch.testing.assert_close(out2["maps"], out3["maps"])
+
+
+def test_checkpoint_round_trip_resume_and_corruption(tmp_path):
+    torch.manual_seed(0)
+    model = Teacher(TeacherConfig(widths=(4, 8, 8, 16)))
+    opt = torch.optim.AdamW(model.parameters(), lr=1e-3)
+    tokens, mask = torch.randn(1, 3, 384), torch.ones(1, 3, dtype=torch.bool)
+    map_loss(model(_images(1), tokens, mask)["maps"], torch.zeros(1, 4, 80, 112)).backward()
+    opt.step()
+    path = save_checkpoint(tmp_path, 0, model, opt, {"history": [1]})
+    assert latest_checkpoint(tmp_path) == path
+    model2 = Teacher(TeacherConfig(widths=(4, 8, 8, 16)))
+    opt2 = torch.optim.AdamW(model2.parameters(), lr=1e-3)
+    record = load_checkpoint(path, model2, opt2)
+    assert record["epoch"] == 0 and record["history"] == [1]
+    for a, b in zip(model.state_dict().values(), model2.state_dict().values(), strict=True):
+        torch.testing.assert_close(a, b)
+    s1, s2 = opt.state_dict()["state"][0], opt2.state_dict()["state"][0]
+    torch.testing.assert_close(s1["exp_avg"], s2["exp_avg"])
+    assert float(s1["step"]) == float(s2["step"])
+    # A checkpoint whose tensors were altered or cut short fails loudly.
+    st = tmp_path / "ckpt-000.safetensors"
+    st.write_bytes(st.read_bytes()[:-100])
+    with pytest.raises(CheckpointError):
+        load_checkpoint(path, model2)
+    with pytest.raises(CheckpointError):
+        load_checkpoint(tmp_path / "missing.json", model2)
+
+
+@pytest.mark.parametrize("name", ["teacher", "teacher-nolang"])
+def test_shipped_teacher_golden_outputs(name):
+    """The shipped weights give the stored maps on a fixed input.
+
+    Regenerate after retraining with ``python tests/golden/make_teacher_golden.py``.
+    """
+    from safetensors.torch import load_file
+
+    from s2g_bench.train.policy import load_teacher
+
+    if not (policies_dir() / name / "model.safetensors").exists():
+        pytest.skip(f"policies/{name} is not shipped")
+    torch.set_num_threads(2)
+    model = load_teacher(name)
+    golden = load_file(str(GOLDEN))
+    texts = ["grasp the mug by its handle", "pick up the banana"]
+    tokens, mask = model.text_tokens(texts)
+    with torch.no_grad():
+        out = model(_images(1, seed=123), tokens, mask, image_index=torch.tensor([0, 0]))
+    torch.testing.assert_close(out["maps"], golden[f"{name}.maps"], atol=1e-4, rtol=1e-4)
+    torch.testing.assert_close(out["cls"], golden[f"{name}.cls"], atol=1e-4, rtol=1e-4)
+
+
+def test_training_resumes_where_it_stopped(tmp_path):
+    """A run killed after its first epoch, rerun, ends with the uninterrupted run's weights."""
+    import shutil
+
+    from safetensors.torch import load_file
+
+    from s2g_bench.data.generate import DataConfig, generate
+    from s2g_bench.train.teacher import TrainConfig, train_teacher
+
+    data = tmp_path / "data"
+    generate(
+        data,
+        DataConfig(samples={"train": 6, "val": 2, "test": 2}, samples_per_shard=6),
+        progress=False,
+    )
+    small = TeacherConfig(widths=(4, 8, 8, 16))
+
+    def cfg(out):
+        return TrainConfig(
+            data=str(data),
+            out=str(out),
+            model=small,
+            epochs=2,
+            batch_size=4,
+            threads=1,
+            val_limit=2,
+        )
+
+    full = train_teacher(cfg(tmp_path / "a"), progress=False)
+    (tmp_path / "b").mkdir()
+    for name in ("ckpt-000.json", "ckpt-000.safetensors"):
+        shutil.copy(tmp_path / "a" / name, tmp_path / "b" / name)
+    resumed = train_teacher(cfg(tmp_path / "b"), progress=False)
+    assert resumed.name == full.name == "ckpt-001.json"
+    a = load_file(str(tmp_path / "a" / "ckpt-001.safetensors"))
+    b = load_file(str(tmp_path / "b" / "ckpt-001.safetensors"))
+    for key in a:
+        if key.startswith("model."):
+            torch.testing.assert_close(a[key], b[key])
