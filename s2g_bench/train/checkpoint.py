@@ -27,6 +27,7 @@ def _save_tensors(
 ) -> None:
     tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
     save_file({k: v.detach().contiguous().cpu() for k, v in tensors.items()}, str(tmp), metadata)
+    os.chmod(tmp, 0o644)  # safetensors creates 0600 files
     os.replace(tmp, path)
 
 

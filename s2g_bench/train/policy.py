@@ -78,6 +78,7 @@ def render_readme(card: dict[str, Any]) -> str:
         "",
         card.get("description", ""),
         "",
+        *([f"**Notes.** {card['notes']}", ""] if card.get("notes") else []),
         "## Model",
         f"U-shaped encoder-decoder (widths {m['widths']}), frozen all-MiniLM-L6-v2 tokens, "
         f"ALBEF-style fusion ({m['fusion_layers']} layer, {m['fusion_heads']} heads) whose [CLS] "
