@@ -1,14 +1,15 @@
 """Speech benchmark: TTS time, WER per ASR x voice x condition, transcription vs encoder latency.
 
-    python benchmarks/speech_bench.py                 # the default run (~15 min on 2 shared cores)
+    python benchmarks/speech_bench.py                 # the default run (see --help for sizes)
     python benchmarks/speech_bench.py --n 50 --grid-n 4 --out speech_bench.json
 
 Sections, all on commands drawn from the object library (train phrasings, seed 0):
 
-1. The training voice ``joe`` on ``--n`` commands (default 200): WER of Whisper tiny.en (with
-   the vocabulary prompt) in every condition, of Whisper without the prompt and of pocketsphinx
-   (grammar) on clean speech; transcription latency and encoder-token latency on the same
-   clean clips, side by side; fidelity of the real-length encoder against the padded CT2 one.
+1. The training voice ``joe`` on ``--n`` commands (default 200), clean: WER of Whisper tiny.en
+   with and without its prompt and of pocketsphinx (grammar); transcription latency and
+   encoder-token latency on the same clips, side by side; fidelity of the real-length encoder
+   against the padded CT2 one. Then Whisper (prompt) in each noisy condition on the first
+   ``--cond-n`` (default 100) of those commands.
 2. The grid: every ASR x voice x condition on the first ``--grid-n`` of those commands.
 
 TTS is timed with the cache bypassed (every clip is synthesized). Latencies are wall-clock on
@@ -101,19 +102,21 @@ def fidelity(clips: list[np.ndarray], pads: tuple[float, ...]) -> dict[str, dict
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--n", type=int, default=200, help="commands for joe, clean")
     parser.add_argument(
-        "--n", type=int, default=200, help="commands for the training-voice section"
+        "--cond-n", type=int, default=100, help="commands for joe per noisy condition"
     )
     parser.add_argument(
-        "--grid-n",
-        type=int,
-        default=8,
-        help="commands per cell of the ASR x voice x condition grid",
+        "--grid-n", type=int, default=6, help="commands per ASR x voice x condition cell"
     )
     parser.add_argument(
         "--fidelity-n", type=int, default=40, help="clips for the encoder fidelity check"
     )
-    parser.add_argument("--voices", default="all", help="voice selection for the grid")
+    parser.add_argument(
+        "--voices",
+        default="all",
+        help="voices for the grid: a set (all, unseen...) or names, comma-separated",
+    )
     parser.add_argument("--out", type=Path, help="write the results as JSON here")
     args = parser.parse_args()
     started = time.perf_counter()
@@ -129,6 +132,7 @@ def main() -> None:
     timing: dict = {}
     results: dict = {
         "n": args.n,
+        "cond_n": min(args.cond_n, args.n),
         "grid_n": args.grid_n,
         "cpu_count": os.cpu_count(),
         "torch_threads": torch.get_num_threads(),
@@ -152,9 +156,9 @@ def main() -> None:
         lat["encoder"].append(time.perf_counter() - t0)
     train = {f"{name}/clean": word_error_rate(texts, h, comp) for name, h in hyps.items()}
     for cond in conditions[1:]:
-        noisy = [acoustics.apply_seeded(c, cond, i) for i, c in enumerate(clean)]
+        noisy = [acoustics.apply_seeded(c, cond, i) for i, c in enumerate(clean[: args.cond_n])]
         train[f"whisper/{cond}"] = word_error_rate(
-            texts, [asrs["whisper"].transcribe(x) for x in noisy], comp
+            texts[: args.cond_n], [asrs["whisper"].transcribe(x) for x in noisy], comp
         )
         print(f"  whisper {cond:13s} WER {train[f'whisper/{cond}']:.3f}", flush=True)
     results["training_voice_wer"] = train
@@ -169,7 +173,8 @@ def main() -> None:
     # 2. Grid.
     grid: dict = {}
     sub = texts[: args.grid_n]
-    for voice in voices.resolve_voices(args.voices):
+    selection = args.voices.split(",") if "," in args.voices else args.voices
+    for voice in voices.resolve_voices(selection):
         base = clean[: args.grid_n] if voice == "joe" else synthesize_all(sub, voice, timing)
         for cond in conditions:
             clips = [acoustics.apply_seeded(c, cond, i) for i, c in enumerate(base)]
@@ -203,7 +208,9 @@ def report(r: dict, conditions: list[str]) -> None:
         print(
             f"  {v:16s} {t['ms_per_utterance']:7.1f} ms  RTF {t['real_time_factor']:.3f}  ({t['utterances']} utterances)"
         )
-    print(f"\n== Training voice joe, {r['n']} commands: WER ==")
+    print(
+        f"\n== Training voice joe: WER ({r['n']} commands clean, {r['cond_n']} per noisy condition) =="
+    )
     for k, w in r["training_voice_wer"].items():
         print(f"  {k:24s} {w:.3f}")
     print(f"\n== Latency on the same {r['n']} clean clips (median / p95 ms) ==")

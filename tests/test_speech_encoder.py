@@ -1,7 +1,5 @@
 """The frozen Whisper encoder in PyTorch: weights read from CTranslate2, fidelity, tokens, speed."""
 
-import time
-
 import numpy as np
 import pytest
 import torch
@@ -85,18 +83,16 @@ def test_tokens_pool_the_frames():
     ).shape == (4, 384)
 
 
-def test_encoder_takes_at_most_a_third_of_transcription(clip):
-    from s2g_bench.speech.asr import get_transcriber
+def test_encoder_runs_on_the_real_length_not_30_s(clip):
+    """What makes the direct path fast: it encodes the clip plus 1 s, not 30 s of padding.
 
-    asr, enc = get_transcriber("whisper_noprompt"), get_encoder()
-    asr.transcribe(clip), enc(clip)  # warm up
-    t_asr, t_enc = [], []
-    for _ in range(3):
-        t0 = time.perf_counter()
-        asr.transcribe(clip)
-        t1 = time.perf_counter()
-        enc(clip)
-        t2 = time.perf_counter()
-        t_asr.append(t1 - t0)
-        t_enc.append(t2 - t1)
-    assert np.median(t_enc) <= np.median(t_asr) / 3, (t_enc, t_asr)
+    The latency ratio itself (encoder vs transcription) is printed side by side by
+    ``benchmarks/speech_bench.py``; wall-clock assertions do not belong in tests.
+    """
+    enc = get_encoder()
+    frames = enc.frames(clip)
+    seconds = len(clip) / 16_000
+    assert frames.shape[1] == 384
+    # Whisper's encoder yields 50 frames a second; 30 s of padding would give 1500.
+    assert frames.shape[0] <= 50 * (seconds + 0.1)
+    assert enc(clip).shape == (9, 384)

@@ -89,7 +89,7 @@ CONDITIONS: dict[str, Condition] = {
     )
 }
 
-_BANKS: dict[tuple[str, str, int], RoomBank] = {}
+_BANKS: dict[tuple[str, RoomSpec, str, int], RoomBank] = {}
 
 
 def get_condition(name: str) -> Condition:
@@ -101,15 +101,15 @@ def get_condition(name: str) -> Condition:
         ) from None
 
 
-def room_bank(condition: str, bank: str = "eval", size: int | None = None) -> RoomBank:
+def room_bank(condition: str | Condition, bank: str = "eval", size: int | None = None) -> RoomBank:
     """The (process-wide) room bank of a condition (``BANK_SIZES[bank]`` rooms by default)."""
-    c = get_condition(condition)
+    c = get_condition(condition) if isinstance(condition, str) else condition
     size = BANK_SIZES.get(bank, 8) if size is None else size
     if c.room is None:
-        raise ConfigError(f"condition {condition!r} has no room")
-    key = (condition, bank, size)
+        raise ConfigError(f"condition {c.name!r} has no room")
+    key = (c.name, c.room, bank, size)
     if key not in _BANKS:
-        _BANKS[key] = RoomBank(condition, c.room, size, bank)
+        _BANKS[key] = RoomBank(c.name, c.room, size, bank)
     return _BANKS[key]
 
 
@@ -153,7 +153,7 @@ def apply(
     if c.room is None and c.noise is None:
         return x.copy()
     if c.room is not None:
-        room = room_bank(c.name, bank).room(int(rng.integers(1 << 30)))
+        room = room_bank(c, bank).room(int(rng.integers(1 << 30)))
         h = room.talker
         y = fftconvolve(x, h)[: len(x) + int(TAIL_SECONDS * SAMPLE_RATE)]
     else:

@@ -4,7 +4,10 @@ The PyPI wheel ships the US English acoustic model, dictionary and language mode
 general language model it transcribes synthetic speech poorly; with a JSGF grammar of the
 exact commands (:func:`s2g_bench.speech.commands.jsgf_grammar`) it can only answer with a
 well-formed command, which is how a classic command-and-control system would be set up. Audio
-is converted to int16 with rounding (truncation triples the grammar WER). Compounds missing
+is converted to int16 with rounding (truncation triples the grammar WER) after a fixed,
+seeded dither of 16 LSB RMS (-66 dBFS): espeak-ng's output holds runs of exact zeros, which
+break pocketsphinx's features (WER on 16 clean espeak_us_m3 commands: 61% without, 3.5% with;
+joe 2.7% either way). Compounds missing
 from the dictionary (``wineglass``) get the phones of their halves; phrases with other unknown
 words (``capsicum``) are left out of the grammar with a warning.
 """
@@ -22,6 +25,8 @@ import numpy as np
 from s2g_bench.errors import ConfigError
 from s2g_bench.speech.audio import SAMPLE_RATE, prepare, to_int16
 from s2g_bench.speech.commands import Category, jsgf_grammar, vocabulary, words
+
+DITHER = 16 / 32768  # RMS of the Gaussian dither added before int16 conversion
 
 
 class PocketsphinxASR:
@@ -93,7 +98,9 @@ class PocketsphinxASR:
 
     def transcribe(self, audio: np.ndarray, sample_rate: int = SAMPLE_RATE) -> str:
         """Returns the transcript ('' when the grammar matches nothing)."""
-        pcm = to_int16(prepare(audio, sample_rate)).tobytes()
+        x = prepare(audio, sample_rate)
+        x = x + DITHER * np.random.default_rng(0).standard_normal(len(x)).astype(np.float32)
+        pcm = to_int16(x).tobytes()
         with self._lock:
             self.decoder.start_utt()
             self.decoder.process_raw(pcm, full_utt=True)

@@ -17,6 +17,9 @@ from s2g_bench.speech.audio import SAMPLE_RATE
 from s2g_bench.speech.cache import stable_seed
 
 CONDITION_NAMES = tuple(acoustics.CONDITIONS)
+# Fixed observation size: the longest command measured (heldout sequence of the two longest
+# object names, joe_deep) lasts 4.7 s clean, plus 0.4 s of lead-in and 0.5 s of tail.
+MAX_SPEECH_SAMPLES = 8 * SAMPLE_RATE
 
 
 def speak_command(
@@ -81,7 +84,7 @@ class SpeechSampler:
         return wave, rate, voice, condition
 
 
-def pad_to(wave: np.ndarray, max_samples: int) -> tuple[np.ndarray, int]:
+def pad_to(wave: np.ndarray, max_samples: int = MAX_SPEECH_SAMPLES) -> tuple[np.ndarray, int]:
     """Zero-pads (or raises if longer) to a fixed size for an observation: ``(padded, length)``."""
     from s2g_bench.errors import AudioError
 

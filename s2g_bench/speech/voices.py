@@ -87,7 +87,11 @@ BUILTIN_VOICES: tuple[Voice, ...] = (
         length_scale=1.08,
     ),
     _piper(
-        "joe_fast", "unseen", "joe, 22% shorter utterances, more varied timing", length_scale=0.78, noise_w=1.0
+        "joe_fast",
+        "unseen",
+        "joe, 22% shorter utterances, more varied timing",
+        length_scale=0.78,
+        noise_w=1.0,
     ),
     _piper(
         "joe_slow",
