@@ -1,9 +1,9 @@
-"""``say`` and ``transcribe`` from the command line (``python -m s2g_bench.speech.cli``)."""
+"""``say`` and ``transcribe`` from the ``s2g-bench`` command line."""
 
 import numpy as np
 import soundfile as sf
 
-from s2g_bench.speech.cli import main
+from s2g_bench.cli import main
 
 
 def test_say_then_transcribe(tmp_path, capsys):

@@ -1,14 +1,9 @@
-"""``s2g-bench generate``: render the grasp dataset (see :mod:`s2g_bench.data.generate`).
-
-Until the lead wires it into ``s2g_bench/cli.py`` via :func:`add_subcommands`, run
-``python -m s2g_bench.data.cli generate ...``.
-"""
+"""``s2g-bench generate``: render the grasp dataset (see :mod:`s2g_bench.data.generate`)."""
 
 from __future__ import annotations
 
 import argparse
 import json
-import sys
 import time
 
 
@@ -45,16 +40,3 @@ def add_subcommands(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--seed", type=int, default=0, help="data seed (0-8999)")
     p.add_argument("--quiet", action="store_true")
     p.set_defaults(func=_cmd_generate)
-
-
-def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="s2g-bench")
-    add_subcommands(parser.add_subparsers(dest="command", required=True))
-    args = parser.parse_args(argv)
-    import s2g_bench  # noqa: F401  (sets MUJOCO_GL, registers the envs)
-
-    return int(args.func(args) or 0)
-
-
-if __name__ == "__main__":
-    sys.exit(main())

@@ -1,8 +1,4 @@
-"""``s2g-bench train-teacher`` and ``s2g-bench eval-teacher``.
-
-Until the lead wires them into ``s2g_bench/cli.py`` (via :func:`add_subcommands`), run
-``python -m s2g_bench.train.cli train-teacher ...``.
-"""
+"""``s2g-bench train-teacher`` and ``s2g-bench eval-teacher``."""
 
 from __future__ import annotations
 
@@ -113,14 +109,3 @@ def add_subcommands(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--update-card", action="store_true", help="store the figures in card.json")
     p.add_argument("--quiet", action="store_true")
     p.set_defaults(func=_cmd_eval)
-
-
-def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="s2g-bench")
-    add_subcommands(parser.add_subparsers(dest="command", required=True))
-    args = parser.parse_args(argv)
-    return int(args.func(args) or 0)
-
-
-if __name__ == "__main__":
-    sys.exit(main())
