@@ -117,3 +117,22 @@ def test_spoken_instruction_in_observation(env_id):
     again, _ = env.reset(seed=4)
     assert np.array_equal(obs["speech"], again["speech"])
     env.close()
+
+
+def test_kwargs_round_trip_through_json(env_id):
+    import json
+
+    kwargs = {
+        "resolution": [80, 64],
+        "camera_noise": {"lam": 20.0, "sigma": 0.01},
+        "object_split": "unseen",
+        "num_objects": [3, 4],
+        "speech": False,
+        "voices": ["joe"],
+        "acoustic_condition": ["clean", "babble"],
+    }
+    env = gym.make(env_id, **json.loads(json.dumps(kwargs)))
+    obs, info = env.reset(seed=0)
+    assert obs["rgb"].shape == (64, 80, 3)
+    assert 3 <= len(info["objects"]) <= 4
+    env.close()
