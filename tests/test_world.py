@@ -110,7 +110,6 @@ def test_grasping_empty_table_misses():
     base = env.unwrapped
     # A rectangle on a bare patch of table, far from the only object.
     mask = base.world.object_mask()
-    v, u = np.argwhere(mask < 0)[len(np.argwhere(mask < 0)) // 2]
     target_px = info["target_grasps"][0][:2]
     rows, cols = np.nonzero(mask < 0)
     far = np.argmax(
@@ -122,7 +121,6 @@ def test_grasping_empty_table_misses():
     _, _, _, _, info = env.step(action)
     assert not info["success"]
     assert info["failure_reason"] in {"missed", "unreachable", "ik_not_converged"}
-    del u, v
     env.close()
 
 

@@ -27,6 +27,19 @@ FAILURE_REASONS = (
 )  # fmt: skip
 
 
+def path_points(grasp: GraspPose) -> tuple[np.ndarray, int]:
+    """Hand positions of the plan: pre-grasp down to the grasp, then up to the lift.
+
+    Returns:
+        (M, 3) world positions, metres, 2 cm apart; the index of the grasp among them.
+    """
+    n_down = int(np.ceil(PREGRASP_HEIGHT / PATH_STEP))
+    n_up = int(np.ceil(LIFT_HEIGHT / PATH_STEP))
+    heights = [PREGRASP_HEIGHT * (1 - i / n_down) for i in range(n_down + 1)]
+    heights += [LIFT_HEIGHT * i / n_up for i in range(1, n_up + 1)]
+    return grasp.position + np.outer(heights, [0.0, 0.0, 1.0]), n_down
+
+
 @dataclass(frozen=True)
 class Phase:
     """A segment of the motion: pass through joint waypoints over ``duration`` seconds."""
@@ -94,12 +107,7 @@ class GraspExecutor:
         arms = self._arms_for(grasp.position)
         if not arms:
             return "unreachable"
-        up = np.array([0.0, 0.0, 1.0])
-        n_down = int(np.ceil(PREGRASP_HEIGHT / PATH_STEP))
-        n_up = int(np.ceil(LIFT_HEIGHT / PATH_STEP))
-        heights = [PREGRASP_HEIGHT * (1 - i / n_down) for i in range(n_down + 1)]
-        heights += [LIFT_HEIGHT * i / n_up for i in range(1, n_up + 1)]
-        points = [grasp.position + h * up for h in heights]
+        points, n_down = path_points(grasp)
         best = None
         for arm in arms:
             for flip in (False, True):
@@ -131,13 +139,8 @@ class GraspExecutor:
             Phase("hold", self.hold_time, [], 0.0),
         ]
         outcome = GraspOutcome(False, "", arm=arm)
-        outcome.waypoints = np.array(
-            [
-                grasp.position + PREGRASP_HEIGHT * np.array([0, 0, 1]),
-                grasp.position,
-                grasp.position + LIFT_HEIGHT * np.array([0, 0, 1]),
-            ]
-        )
+        points, _ = path_points(grasp)
+        outcome.waypoints = points[[0, k, -1]]  # pre-grasp, grasp, lift
         peak_target = self._track(arm, phases, target, outcome)
         held = tuple(
             name
