@@ -117,6 +117,7 @@ class GraspDataset(torch.utils.data.Dataset):
         return {
             "index": i,
             "scene": s["scene"],
+            "scene_seed": self.scene_seeds[s["scene"]],
             "image": torch.from_numpy(self.rgb[s["scene"]]).permute(2, 0, 1),  # (3, H, W) uint8
             "instruction": s["instruction"],
             "maps": torch.from_numpy(self.maps(i)),
@@ -129,8 +130,10 @@ def collate(items: list[dict[str, Any]]) -> dict[str, Any]:
     scenes = list(dict.fromkeys(it["scene"] for it in items))
     where = {s: k for k, s in enumerate(scenes)}
     first = {it["scene"]: it["image"] for it in reversed(items)}
+    seeds = {it["scene"]: it["scene_seed"] for it in items}
     return {
         "images": torch.stack([first[s] for s in scenes]),  # (S, 3, H, W) uint8
+        "scene_seeds": [seeds[s] for s in scenes],  # (S,) the images' scene seeds
         "image_index": torch.tensor([where[it["scene"]] for it in items]),  # (B,)
         "instructions": [it["instruction"] for it in items],
         "maps": torch.stack([it["maps"] for it in items]),  # (B, 4, h, w)

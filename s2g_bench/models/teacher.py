@@ -5,7 +5,10 @@ bottleneck at 1/16 resolution, a decoder back to 1/2 and the grasp head. Languag
 features (B, T, 384) with a mask (frozen MiniLM for text; any 384-wide sequence whose first
 token is a summary, e.g. the speech student's), ALBEF-style fusion with the bottleneck's tokens
 -> the fused [CLS] (B, 384), injected into the bottleneck by FiLM (``x * (1 + gamma) + beta``)
-and a 3x3 convolution. Unlike LGD's released code, the [CLS] really reaches the image features.
+and a 3x3 convolution, and (``decoder_film``) again after each decoder stage: the U-Net's skips
+carry every object's features past the bottleneck, so a [CLS] that only modulates the bottleneck
+cannot suppress the objects it does not name. Unlike LGD's released code, the [CLS] really
+reaches the image features.
 
 The no-language ablation (``use_language=False``) is the same network fed the tokens of the
 empty text, so its grasps cannot depend on the words.
@@ -46,6 +49,7 @@ class TeacherConfig:
         fusion_layers: Fusion layers.
         use_language: False for the no-language ablation.
         height_ratio: Jaw height of a predicted rectangle as a share of its opening.
+        decoder_film: Also inject the [CLS] (FiLM) after each decoder stage.
     """
 
     widths: tuple[int, ...] = (16, 32, 64, 128)
@@ -54,6 +58,7 @@ class TeacherConfig:
     fusion_layers: int = 1
     use_language: bool = True
     height_ratio: float = 0.5
+    decoder_film: bool = True
 
     def __post_init__(self) -> None:
         if len(self.widths) != 4 or min(self.widths) < 4:
@@ -66,6 +71,7 @@ class TeacherConfig:
 
     @classmethod
     def from_json(cls, d: dict) -> TeacherConfig:
+        d = {"decoder_film": False, **d}  # cards written before decoder_film existed
         return cls(**{k: tuple(v) if isinstance(v, list) else v for k, v in d.items()})
 
     @property
@@ -88,6 +94,11 @@ class Teacher(nn.Module):
         nn.init.zeros_(self.film.bias)
         self.inject = conv_bn(c, c)
         self.decoder = Decoder(cfg.widths)
+        stage_widths = cfg.widths[1:-1][::-1] if cfg.decoder_film else ()
+        self.decoder_film = nn.ModuleList(nn.Linear(TOKEN_DIM, 2 * w) for w in stage_widths)
+        for film in self.decoder_film:
+            nn.init.zeros_(film.weight)
+            nn.init.zeros_(film.bias)
         self.head = GraspHead(cfg.widths[1])
 
     # --- pieces -------------------------------------------------------------------------------
@@ -127,9 +138,9 @@ class Teacher(nn.Module):
         ``feats`` and ``cls`` must have the same batch; :meth:`forward` repeats a scene's
         features for each of its instructions (``image_index``).
         """
-        gamma, beta = self.film(cls)[:, :, None, None].chunk(2, dim=1)
-        bottleneck = self.inject(feats[-1] * (1 + gamma) + beta)
-        maps = self.head(self.decoder(bottleneck, feats[:-1]))  # (B, 4, h/4, w/4)
+        bottleneck = self.inject(_film(self.film, feats[-1], cls))
+        films = [lambda x, f=f: _film(f, x, cls) for f in self.decoder_film]
+        maps = self.head(self.decoder(bottleneck, feats[:-1], films or None))  # (B, 4, h/4, w/4)
         return F.interpolate(maps, scale_factor=2.0, mode="bilinear", align_corners=False)
 
     # --- whole model --------------------------------------------------------------------------
@@ -170,3 +181,9 @@ class Teacher(nn.Module):
         tokens, mask = self.text_tokens(texts)
         maps = self(images, tokens, mask)["maps"]
         return maps_to_image_rects(maps.cpu().numpy(), self.cfg)
+
+
+def _film(linear: nn.Linear, x: torch.Tensor, cls: torch.Tensor) -> torch.Tensor:
+    """``x * (1 + gamma) + beta`` with (gamma, beta) = linear(cls); x (B, C, h, w), cls (B, 384)."""
+    gamma, beta = linear(cls)[:, :, None, None].chunk(2, dim=1)
+    return x * (1 + gamma) + beta

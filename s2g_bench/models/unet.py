@@ -5,10 +5,12 @@ and a plain 3x3 convolution) and keeps each stage's output as a skip; the decode
 back to a quarter of the input resolution (the half-resolution stage would cost as much as the
 rest of the network on a CPU), each step a 1x1 projection added to the skip (as in a
 feature pyramid, cheaper than concatenation) and a 3x3 convolution. The text is injected at
-the bottleneck (see ``teacher.py``).
+the bottleneck and, through the decoder's ``stage_hooks``, after each stage (see ``teacher.py``).
 """
 
 from __future__ import annotations
+
+from collections.abc import Callable
 
 import torch
 from torch import nn
@@ -60,13 +62,22 @@ class Decoder(nn.Module):
             conv_bn(widths[i - 1], widths[i - 1]) for i in range(n - 1, 1, -1)
         )
 
-    def forward(self, bottleneck: torch.Tensor, skips: list[torch.Tensor]) -> torch.Tensor:
-        """``skips``: the encoder's features above the bottleneck, [H/2, H/4, H/8]."""
+    def forward(
+        self,
+        bottleneck: torch.Tensor,
+        skips: list[torch.Tensor],
+        stage_hooks: list[Callable[[torch.Tensor], torch.Tensor]] | None = None,
+    ) -> torch.Tensor:
+        """``skips``: the encoder's features above the bottleneck, [H/2, H/4, H/8];
+        ``stage_hooks``: one function per stage applied to its output (e.g. a FiLM)."""
         x = bottleneck
-        pairs = zip(self.lateral, self.smooth, reversed(skips[1:]), strict=True)
-        for lateral, smooth, skip in pairs:
+        hooks = stage_hooks or [None] * len(self.smooth)
+        stages = zip(self.lateral, self.smooth, reversed(skips[1:]), hooks, strict=True)
+        for lateral, smooth, skip, hook in stages:
             x = F.interpolate(
                 lateral(x), size=skip.shape[-2:], mode="bilinear", align_corners=False
             )
             x = smooth(x + skip)
+            if hook is not None:
+                x = hook(x)
         return x

@@ -6,11 +6,16 @@ For an image ``x`` scaled to [0, 1]: ``y = Poisson(lam * x) / lam + N(0, sigma^2
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from s2g_bench.errors import ConfigError
+
+if TYPE_CHECKING:
+    import torch
 
 
 @dataclass(frozen=True)
@@ -61,3 +66,33 @@ def resolve_camera_noise(spec: str | dict | CameraNoise | None) -> CameraNoise |
             raise ConfigError(f"camera noise dict needs exactly 'lam' and 'sigma', got {spec}")
         return CameraNoise(lam=float(spec["lam"]), sigma=float(spec["sigma"]))
     raise ConfigError(f"camera noise must be a preset name, a dict or None, got {spec!r}")
+
+
+def noisy_images(
+    images: torch.Tensor,
+    spec: str | dict | CameraNoise | None,
+    seeds: Sequence[int],
+    rerun: int = 0,
+) -> torch.Tensor:
+    """Seeded camera noise on a batch of dataset images, for detection benchmarks.
+
+    Args:
+        images: (S, 3, H, W) uint8.
+        spec: a preset name (``"none"``, ``"mild"``, ``"severe"``), parameters, or None.
+        seeds: (S,) each image's scene seed; image ``k``'s noise is drawn from
+            (seeds[k], rerun) alone, so every policy sees the same noisy pixels.
+        rerun: the re-run index.
+
+    Returns:
+        (S, 3, H, W) uint8, the input itself when there is no noise.
+    """
+    import torch
+
+    noise = resolve_camera_noise(spec)
+    if noise is None:
+        return images
+    out = []
+    for img, seed in zip(images.permute(0, 2, 3, 1).numpy(), seeds, strict=True):
+        rng = np.random.default_rng([int(seed), int(rerun), 0x5EED])
+        out.append(torch.from_numpy(noise.apply(img, rng)))
+    return torch.stack(out).permute(0, 3, 1, 2).contiguous()

@@ -120,7 +120,14 @@ def load_checkpoint(
     return record
 
 
+def save_tensor_file(
+    path: Path, tensors: dict[str, torch.Tensor], metadata: dict[str, str] | None = None
+) -> str:
+    """Writes tensors to a safetensors file atomically; returns its sha256."""
+    _save_tensors(Path(path), tensors, metadata)
+    return sha256(path)
+
+
 def save_weights(path: Path, model: torch.nn.Module, metadata: dict[str, str] | None = None) -> str:
     """Writes a shipped model's weights (safetensors); returns their sha256."""
-    _save_tensors(Path(path), model.state_dict(), metadata)
-    return sha256(path)
+    return save_tensor_file(path, model.state_dict(), metadata)

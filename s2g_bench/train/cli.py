@@ -16,7 +16,8 @@ def _cmd_train(args: argparse.Namespace) -> int:
     from s2g_bench.train.policy import export_teacher
     from s2g_bench.train.teacher import TrainConfig, train_teacher
 
-    model_cfg = TeacherConfig(use_language=not args.no_language)
+    # Without language there is nothing to inject after the decoder stages.
+    model_cfg = TeacherConfig(use_language=not args.no_language, decoder_film=not args.no_language)
     cfg = TrainConfig(
         data=str(args.data),
         out=str(args.out),

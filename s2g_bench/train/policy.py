@@ -63,7 +63,12 @@ def update_card(folder: Path, fields: dict[str, Any]) -> None:
     card = json.loads((folder / "card.json").read_text())
     card.update(fields)
     write_json(folder / "card.json", card)
-    (folder / "README.md").write_text(render_readme(card))
+    if card.get("kind") == "student":
+        from s2g_bench.student.policy import render_student_readme
+
+        (folder / "README.md").write_text(render_student_readme(card))
+    else:
+        (folder / "README.md").write_text(render_readme(card))
 
 
 def _fmt(x: Any) -> str:

@@ -1,0 +1,186 @@
+"""``s2g-bench diagnose``: how well the student's [CLS] matches the teacher's, as in the paper.
+
+On a split's samples it compares the teacher's [CLS] (true text) with the student's under three
+variants: without the trained projector (raw Whisper tokens into the fusion), with it on the
+sample's own speech (matched), and with it on another sample's speech of a different command
+(shuffled); it reports mean/std cosine similarity, the share of samples where matched beats
+shuffled, and the same (matched) per voice and per acoustic condition. It writes ``diagnose.json``
+and three PNGs: the KDE of the three variants, a t-SNE of teacher / unprojected / projected
+embeddings, and one KDE per acoustic condition with a curve per voice.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+from torch.nn import functional as F
+
+from s2g_bench.data.dataset import GraspDataset
+from s2g_bench.student.evaluate import sample_tokens, student_outputs
+from s2g_bench.student.model import Student
+from s2g_bench.student.train import teacher_cls_table
+
+
+def shuffled_order(texts: Sequence[str], seed: int = 0) -> np.ndarray:
+    """A permutation sending each sample to one with a different command (when one exists)."""
+    rng = np.random.default_rng(seed)
+    n = len(texts)
+    order = rng.permutation(n)
+    for i in range(n):
+        if texts[order[i]] == texts[i]:
+            for j in rng.permutation(n):
+                if (
+                    texts[j] != texts[i]
+                    and texts[order[j]] != texts[j]
+                    and texts[order[i]] != texts[j]
+                ):
+                    order[i], order[j] = order[j], order[i]
+                    break
+    return order
+
+
+def _stats(cos: np.ndarray) -> dict[str, float]:
+    return {
+        "mean": float(cos.mean()),
+        "std": float(cos.std()),
+        "min": float(cos.min()),
+        "n": int(cos.size),
+    }
+
+
+def _cos(a: np.ndarray, b: torch.Tensor) -> np.ndarray:
+    return F.cosine_similarity(torch.from_numpy(a), b, dim=-1).numpy()
+
+
+def diagnose(
+    student: Student,
+    teacher: torch.nn.Module,
+    ds: GraspDataset,
+    out: Path,
+    voices: Sequence[str] = (),
+    conditions: Sequence[str] = (),
+    grid_limit: int = 100,
+    progress: bool = True,
+) -> dict[str, Any]:
+    """Runs the diagnosis on ``ds`` (clean training voice) and a voice x condition grid on its
+    first ``grid_limit`` samples; writes ``out/diagnose.json`` and the plots; returns the JSON."""
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    t_cls = teacher_cls_table(teacher, ds, progress)
+    tokens = sample_tokens(student, ds, progress=progress)
+    order = shuffled_order([s["instruction"] for s in ds.samples])
+    raw = student_outputs(student, ds, tokens, use_projector=False)["cls"]
+    matched = student_outputs(student, ds, tokens)["cls"]
+    shuffled = student_outputs(student, ds, tokens[torch.from_numpy(order)])["cls"]
+    raw_shuffled = student_outputs(
+        student, ds, tokens[torch.from_numpy(order)], use_projector=False
+    )["cls"]
+    cos = {
+        "unprojected": _cos(raw, t_cls),
+        "matched": _cos(matched, t_cls),
+        "shuffled": _cos(shuffled, t_cls),
+    }
+    result: dict[str, Any] = {
+        "split": ds.split,
+        "samples": len(ds),
+        "clean_training_voice": {k: _stats(v) for k, v in cos.items()},
+        "matched_beats_shuffled": float(np.mean(cos["matched"] > cos["shuffled"])),
+        # the same comparison before projection (the paper: 50.7%)
+        "unprojected_matched_beats_shuffled": float(
+            np.mean(cos["unprojected"] > _cos(raw_shuffled, t_cls))
+        ),
+    }
+
+    grid: dict[str, dict[str, dict[str, float]]] = {}
+    sub = GraspDataset(ds.root, ds.split, ds.crop, ds.map_scale, grid_limit)
+    for voice in voices:
+        for condition in conditions:
+            tok = sample_tokens(student, sub, voice, condition)
+            c = _cos(student_outputs(student, sub, tok)["cls"], t_cls[: len(sub)])
+            grid.setdefault(voice, {})[condition] = {
+                **_stats(c),
+                "values": [round(float(x), 4) for x in c],
+            }
+    if grid:
+        cells = [(v, c, s["mean"]) for v, row in grid.items() for c, s in row.items()]
+        worst = min(cells, key=lambda t: t[2])
+        result["grid"] = {
+            v: {c: {k: s[k] for k in ("mean", "std", "min", "n")} for c, s in row.items()}
+            for v, row in grid.items()
+        }
+        result["worst_cell"] = {"voice": worst[0], "condition": worst[1], "mean": worst[2]}
+    _plots(out, cos, t_cls.numpy(), raw, matched, grid)
+    (out / "diagnose.json").write_text(json.dumps(result, indent=1) + "\n")
+    return result
+
+
+def _plots(
+    out: Path,
+    cos: dict[str, np.ndarray],
+    teacher: np.ndarray,
+    raw: np.ndarray,
+    matched: np.ndarray,
+    grid: dict[str, dict[str, dict[str, Any]]],
+) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from scipy.stats import gaussian_kde
+    from sklearn.manifold import TSNE
+
+    xs = np.linspace(-0.2, 1.0, 400)
+    colors = {"unprojected": "gray", "matched": "tab:blue", "shuffled": "tab:orange"}
+    fig, ax = plt.subplots(figsize=(5, 3.5))
+    for name, values in cos.items():
+        if np.ptp(values) > 0:
+            ax.plot(
+                xs,
+                gaussian_kde(values)(xs),
+                color=colors[name],
+                label=f"{name} ({values.mean():.3f})",
+            )
+    ax.set_xlabel("cosine similarity to the teacher's [CLS]")
+    ax.set_ylabel("density")
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(out / "kde.png", dpi=120)
+    plt.close(fig)
+
+    n = min(300, len(teacher))
+    pts = np.concatenate([teacher[:n], raw[:n], matched[:n]])
+    emb = TSNE(n_components=2, perplexity=30, init="pca", random_state=0).fit_transform(pts)
+    fig, ax = plt.subplots(figsize=(4.5, 4.5))
+    for k, (name, color) in enumerate(
+        [("teacher", "tab:green"), ("unprojected", "gray"), ("projected", "tab:blue")]
+    ):
+        ax.scatter(*emb[k * n : (k + 1) * n].T, s=5, color=color, label=name, alpha=0.6)
+    ax.legend()
+    ax.set_xticks([])
+    ax.set_yticks([])
+    fig.tight_layout()
+    fig.savefig(out / "tsne.png", dpi=120)
+    plt.close(fig)
+
+    if grid:
+        conditions = list(next(iter(grid.values())))
+        fig, axes = plt.subplots(
+            1, len(conditions), figsize=(3.2 * len(conditions), 3), sharey=True
+        )
+        for ax, condition in zip(np.atleast_1d(axes), conditions, strict=True):
+            for voice, row in grid.items():
+                values = np.asarray(row[condition]["values"])
+                style = {"color": "black", "linestyle": ":"} if voice == "joe" else {}
+                if np.ptp(values) > 0:
+                    ax.plot(xs, gaussian_kde(values)(xs), label=voice, **style)
+            ax.set_title(condition)
+            ax.set_xlabel("cosine similarity")
+        np.atleast_1d(axes)[0].legend(fontsize=6)
+        fig.tight_layout()
+        fig.savefig(out / "kde_voices_conditions.png", dpi=120)
+        plt.close(fig)

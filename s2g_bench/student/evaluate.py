@@ -1,0 +1,102 @@
+"""Scoring a student on a split: its [CLS] against the teacher's, and its top-1 grasps.
+
+Speech for sample ``i`` is the sample's command spoken in ``voice`` and ``condition`` (default:
+its own clean training-voice clip); images may carry seeded camera noise. The rows have the
+teacher evaluation's schema plus the cosine similarity of the two [CLS] embeddings.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import torch
+from torch.nn import functional as F
+
+from s2g_bench.bench.metrics import grasp_success, seen_unseen
+from s2g_bench.data.dataset import GraspDataset, make_loader
+from s2g_bench.models.postprocess import maps_to_image_rects
+from s2g_bench.sim.camera_noise import noisy_images
+from s2g_bench.student.model import Student, speech_tokens
+from s2g_bench.student.speech_data import sample_speech
+
+
+def sample_tokens(
+    student: Student,
+    ds: GraspDataset,
+    voice: str | None = None,
+    condition: str | None = None,
+    rerun: int = 0,
+    progress: bool = False,
+) -> torch.Tensor:
+    """(N, K + 1, 384) Whisper tokens of every sample's command."""
+    from tqdm import tqdm
+
+    out = []
+    for s in tqdm(
+        ds.samples, desc=f"speech {voice or 'joe'}/{condition or 'clean'}", disable=not progress
+    ):
+        out.append(
+            speech_tokens([sample_speech(s, voice, condition, rerun)], student.student_cfg.k_utter)
+        )
+    return torch.cat(out)
+
+
+@torch.no_grad()
+def student_outputs(
+    student: Student,
+    ds: GraspDataset,
+    tokens: torch.Tensor,
+    use_projector: bool = True,
+    camera_noise: str | None = None,
+    rerun: int = 0,
+    batch_size: int = 32,
+) -> dict[str, np.ndarray]:
+    """Top-1 rectangles (N, 5) and [CLS] (N, 384) of every sample from its ``tokens`` row."""
+    student.eval()
+    rects = np.zeros((len(ds), 5), np.float32)
+    cls = torch.zeros(len(ds), tokens.shape[-1])
+    for batch in make_loader(ds, batch_size, seed=None):
+        idx = batch["index"]
+        images = noisy_images(batch["images"], camera_noise, batch["scene_seeds"], rerun)
+        out = student.forward_speech(images, tokens[idx], batch["image_index"], use_projector)
+        rects[idx.numpy()] = maps_to_image_rects(out["maps"].numpy(), student.cfg)
+        cls[idx] = out["cls"]
+    return {"rects": rects, "cls": cls.numpy()}
+
+
+def evaluate_student(
+    student: Student,
+    ds: GraspDataset,
+    teacher_cls: torch.Tensor | None = None,
+    voice: str | None = None,
+    condition: str | None = None,
+    camera_noise: str | None = None,
+    rerun: int = 0,
+    tokens: torch.Tensor | None = None,
+) -> dict[str, Any]:
+    """Per-sample rows and aggregated S / U / H (and mean [CLS] cosine with ``teacher_cls``)."""
+    if tokens is None:
+        tokens = sample_tokens(student, ds, voice, condition, rerun)
+    out = student_outputs(student, ds, tokens, camera_noise=camera_noise, rerun=rerun)
+    cos = None
+    if teacher_cls is not None:
+        cos = F.cosine_similarity(torch.from_numpy(out["cls"]), teacher_cls, dim=-1).numpy()
+    rows = []
+    for i, s in enumerate(ds.samples):
+        rows.append(
+            {
+                "index": i,
+                "target": s["target"],
+                "category_split": s["category_split"],
+                "instruction": s["instruction"],
+                "pred": [round(float(v), 4) for v in out["rects"][i]],
+                "success": bool(grasp_success(out["rects"][i], ds.target_rects(i))),
+                **({"cos": round(float(cos[i]), 5)} if cos is not None else {}),
+            }
+        )
+    agg = seen_unseen([r["success"] for r in rows], [r["category_split"] for r in rows])
+    agg["success"] = float(np.mean([r["success"] for r in rows])) if rows else float("nan")
+    if cos is not None:
+        agg["cos_mean"], agg["cos_std"] = float(cos.mean()), float(cos.std())
+    return {"per_sample": rows, "aggregated": agg}

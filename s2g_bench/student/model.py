@@ -1,0 +1,185 @@
+"""The Speech2Grasp student: the teacher's network hearing Whisper tokens through a projector.
+
+Speech path: frozen Whisper tiny.en -> [SUMMARY] + K [UTTER] tokens (B, K + 1, 384) (see
+:mod:`s2g_bench.speech.whisper_encoder`) -> :class:`Projector` (an MLP with a skip) -> the
+teacher's fusion in place of the MiniLM text tokens -> the student's [CLS], injected as the
+teacher injects its own. Image path (``use_dwt``): the crop's Haar LL, LH and HL subbands (9
+channels at half resolution, HH discarded) into a stride-1 first convolution initialised to
+match the teacher's stride-2 RGB one (:func:`~s2g_bench.student.dwt.stem_from_rgb`).
+
+Trained: the projector and the first ``trained_stages`` encoder stages. Frozen: the rest of the
+encoder, the fusion, the FiLM injections, the decoder and the grasp head (the paper keeps the
+head frozen and fine-tunes only the first layers, to keep the teacher's grasp skill).
+
+Typical use::
+
+    student = Student.from_teacher(load_teacher("teacher"), StudentConfig())
+    tokens = speech_tokens([wave])                 # (1, 9, 384)
+    out = student.forward_speech(images, tokens)   # {"maps": (1, 4, 80, 112), "cls": (1, 384)}
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+
+import numpy as np
+import torch
+from torch import nn
+
+from s2g_bench.errors import ConfigError
+from s2g_bench.models.fusion import TOKEN_DIM
+from s2g_bench.models.teacher import Teacher, TeacherConfig
+from s2g_bench.student.dwt import KEPT, haar_subbands, stem_from_rgb
+
+
+@dataclass(frozen=True)
+class StudentConfig:
+    """What the student changes in the teacher.
+
+    Attributes:
+        use_dwt: Feed the LL, LH, HL subbands instead of RGB (False: the no-DWT ablation).
+        k_utter: [UTTER] tokens after the [SUMMARY] token.
+        projector_hidden: Hidden width of the projector's MLP.
+        trained_stages: Encoder stages trained (1: the first convolution; 2: and the next stage).
+    """
+
+    use_dwt: bool = True
+    k_utter: int = 8
+    projector_hidden: int = 768
+    trained_stages: int = 2
+
+    def __post_init__(self) -> None:
+        if not 0 <= self.trained_stages <= 4:
+            raise ConfigError(f"trained_stages must be 0-4, got {self.trained_stages}")
+        if self.k_utter < 1 or self.projector_hidden < 1:
+            raise ConfigError("k_utter and projector_hidden must be >= 1")
+
+    def to_json(self) -> dict:
+        return asdict(self)
+
+    @classmethod
+    def from_json(cls, d: dict) -> StudentConfig:
+        return cls(**d)
+
+
+class Projector(nn.Module):
+    """Whisper tokens -> pseudo-text tokens: ``x + MLP(LayerNorm(x))``, (B, T, 384) both.
+
+    The skip keeps the projection near the identity (the paper adds it against overfitting);
+    the last layer starts at zero, so the untrained projector is exactly the identity.
+    """
+
+    def __init__(self, dim: int = TOKEN_DIM, hidden: int = 768) -> None:
+        super().__init__()
+        self.norm = nn.LayerNorm(dim)
+        self.mlp = nn.Sequential(nn.Linear(dim, hidden), nn.GELU(), nn.Linear(hidden, dim))
+        nn.init.zeros_(self.mlp[-1].weight)
+        nn.init.zeros_(self.mlp[-1].bias)
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        return x + self.mlp(self.norm(x))
+
+
+class Student(Teacher):
+    """See the module docstring. Build it with :meth:`from_teacher` (or load a shipped one)."""
+
+    def __init__(self, teacher_cfg: TeacherConfig, cfg: StudentConfig | None = None) -> None:
+        super().__init__(teacher_cfg)
+        self.student_cfg = cfg = cfg or StudentConfig()
+        if cfg.use_dwt:
+            stem = self.encoder.stages[0][0]
+            self.encoder.stages[0][0] = nn.Conv2d(
+                3 * len(KEPT), stem.out_channels, 3, 1, 1, bias=False
+            )
+        self.projector = Projector(TOKEN_DIM, cfg.projector_hidden)
+        for p in self.parameters():
+            p.requires_grad_(False)
+        for module in self.trained_modules():
+            for p in module.parameters():
+                p.requires_grad_(True)
+
+    @classmethod
+    def from_teacher(cls, teacher: Teacher, cfg: StudentConfig | None = None) -> Student:
+        """A student initialised from ``teacher``: same weights, the stem converted for DWT."""
+        cfg = cfg or StudentConfig()
+        student = cls(teacher.cfg, cfg)
+        state = {k: v.clone() for k, v in teacher.state_dict().items()}
+        stem_key = "encoder.stages.0.0.weight"
+        if cfg.use_dwt:
+            state[stem_key] = stem_from_rgb(state[stem_key])
+        missing, unexpected = student.load_state_dict(state, strict=False)
+        if unexpected or any(not k.startswith("projector.") for k in missing):
+            raise ConfigError(f"teacher weights do not fit the student: {missing} {unexpected}")
+        return student
+
+    # --- what is trained --------------------------------------------------------------------
+    def trained_modules(self) -> list[nn.Module]:
+        """The projector and the first ``trained_stages`` encoder stages."""
+        return [self.projector, *self.encoder.stages[: self.student_cfg.trained_stages]]
+
+    def trained_state(self) -> dict[str, torch.Tensor]:
+        """Weights and buffers of :meth:`trained_modules` (what a shipped student stores)."""
+        prefixes = ("projector.",) + tuple(
+            f"encoder.stages.{i}." for i in range(self.student_cfg.trained_stages)
+        )
+        return {k: v for k, v in self.state_dict().items() if k.startswith(prefixes)}
+
+    def train(self, mode: bool = True) -> Student:
+        """Frozen modules stay in eval mode (their batch-norm statistics are the teacher's)."""
+        super().train(False)
+        if mode:
+            for module in self.trained_modules():
+                module.train(True)
+        self.training = mode
+        return self
+
+    # --- image and speech paths -------------------------------------------------------------
+    def preprocess(self, images: torch.Tensor) -> torch.Tensor:
+        """(B, 3, 224, 224) -> the centred crop (B, 3, h, w), or its subbands (B, 9, h/2, w/2)."""
+        x = super().preprocess(images)
+        return haar_subbands(x) if self.student_cfg.use_dwt else x
+
+    def project(self, speech: torch.Tensor, use_projector: bool = True) -> torch.Tensor:
+        """(B, K + 1, 384) Whisper tokens -> pseudo-text tokens (raw ones without projector)."""
+        if speech.ndim != 3 or speech.shape[-1] != TOKEN_DIM:
+            raise ConfigError(
+                f"speech tokens must be (B, T, {TOKEN_DIM}), got {tuple(speech.shape)}"
+            )
+        return self.projector(speech) if use_projector else speech
+
+    def speech_cls(
+        self, feats: list[torch.Tensor], speech: torch.Tensor, use_projector: bool = True
+    ) -> torch.Tensor:
+        """The student's [CLS] (B, 384) from encoder features and Whisper tokens."""
+        tokens = self.project(speech, use_projector)
+        mask = torch.ones(tokens.shape[:2], dtype=torch.bool, device=tokens.device)
+        return self.encode_cls(feats, tokens, mask)
+
+    def forward_speech(
+        self,
+        images: torch.Tensor,
+        speech: torch.Tensor,
+        image_index: torch.Tensor | None = None,
+        use_projector: bool = True,
+    ) -> dict[str, torch.Tensor]:
+        """Maps and [CLS] from images (S, 3, 224, 224) and Whisper tokens (B, K + 1, 384)."""
+        feats = self.encode_image(images)
+        if image_index is not None:
+            feats = [f[image_index] for f in feats]
+        cls = self.speech_cls(feats, speech, use_projector)
+        return {"maps": self.decode(feats, cls), "cls": cls}
+
+    @torch.no_grad()
+    def predict_speech(self, images: torch.Tensor, speech: torch.Tensor) -> np.ndarray:
+        """Top-1 rectangles (B, 5) ``[cx, cy, angle, width, height]`` in 224-image pixels."""
+        from s2g_bench.models.postprocess import maps_to_image_rects
+
+        maps = self.forward_speech(images, speech)["maps"]
+        return maps_to_image_rects(maps.cpu().numpy(), self.cfg)
+
+
+def speech_tokens(clips: list[np.ndarray], k_utter: int = 8) -> torch.Tensor:
+    """(B, k_utter + 1, 384) Whisper tokens of 16 kHz clips (each at its own length + 1 s)."""
+    from s2g_bench.speech.whisper_encoder import get_encoder
+
+    return get_encoder(k_utter).encode_batch(clips)

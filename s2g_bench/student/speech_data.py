@@ -1,0 +1,54 @@
+"""Speech for dataset samples: each sample's command in a voice and room, reproducibly.
+
+A generated sample carries a speech reference (text, voice ``joe``, seed, condition ``clean``);
+:func:`sample_speech` speaks it (or the same text in another voice and condition, from the same
+seed), and :func:`ensure_speech` synthesises a split's clean clips into the on-disk cache before
+a run, so training time is not spent in the TTS. :func:`augmented` is the training-time
+augmentation, seeded per (run seed, epoch, sample).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from s2g_bench.speech.acoustics import Augmenter
+from s2g_bench.speech.cache import stable_seed
+from s2g_bench.speech.speak import speak_command
+
+
+def sample_speech(
+    sample: dict, voice: str | None = None, condition: str | None = None, rerun: int = 0
+) -> np.ndarray:
+    """(N,) float32 16 kHz: the sample's command in ``voice`` and ``condition``.
+
+    Defaults are the sample's own reference (the training voice, clean). Re-run ``r > 0``
+    draws a new seed from (the sample's seed, r), so the voice's sampling noise and the room
+    change between re-runs while re-run 0 is the dataset's own clip.
+    """
+    ref = sample["speech"]
+    seed = ref["seed"] if rerun == 0 else stable_seed("rerun", ref["seed"], rerun) % 2**31
+    wave, _ = speak_command(
+        ref["text"], voice or ref["voice"], condition or ref["condition"], seed=seed
+    )
+    return wave
+
+
+def ensure_speech(
+    samples: Sequence[dict], voices: Sequence[str] | None = None, progress: bool = True
+) -> None:
+    """Synthesises (into the cache) every sample's clean clip in each of ``voices``."""
+    from tqdm import tqdm
+
+    from s2g_bench.speech import voices as voice_bank
+
+    jobs = [(s, v) for v in (voices or [None]) for s in samples]
+    for s, v in tqdm(jobs, desc="speech", disable=not progress, mininterval=5):
+        ref = s["speech"]
+        voice_bank.synthesize(ref["text"], v or ref["voice"], seed=ref["seed"])
+
+
+def augmented(clip: np.ndarray, seed: int, p_clean: float = 0.2) -> np.ndarray:
+    """A training copy of ``clip`` in a random noisy condition (or clean with ``p_clean``)."""
+    return Augmenter(p_clean=p_clean, seed=seed)(clip)

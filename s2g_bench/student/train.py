@@ -1,0 +1,229 @@
+"""Training the student: L_grasp + lambda_KD * (1 - cos(student [CLS], teacher [CLS])).
+
+The student hears the training voice only, each clip put through a random noisy condition on
+the fly (:func:`~s2g_bench.student.speech_data.augmented`, seeded per (seed, epoch, sample)).
+lambda_KD follows an off-ramp: ``kd_weight`` for the first ``kd_hold`` of the steps, then a
+linear fall to 0 at the last step, so alignment leads and the grasp loss finishes.
+
+Two teacher modes give the same targets (the teacher is frozen and sees clean images):
+``online`` runs the teacher's encoder and fusion on every batch; ``cached`` computes every
+training sample's [CLS] once, before the first epoch, and keeps only that (N, 384) table.
+
+Like the teacher's run, ``train_student`` resumes from the newest checkpoint in ``cfg.out``
+(same config required) and repeats an uninterrupted run's batches and augmentations.
+"""
+
+from __future__ import annotations
+
+import json
+import resource
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+from torch.nn import functional as F
+
+from s2g_bench.data.dataset import GraspDataset, make_loader
+from s2g_bench.errors import ConfigError
+from s2g_bench.speech.cache import stable_seed
+from s2g_bench.student.model import Student, StudentConfig, speech_tokens
+from s2g_bench.student.speech_data import augmented, ensure_speech, sample_speech
+from s2g_bench.train.checkpoint import latest_checkpoint, load_checkpoint, save_checkpoint
+from s2g_bench.train.teacher import _lr_at, map_loss
+
+TEACHER_MODES = ("online", "cached")
+
+
+@dataclass(frozen=True)
+class StudentTrainConfig:
+    """How the student is trained.
+
+    Attributes:
+        data: Dataset folder (from ``s2g-bench generate``).
+        out: Run folder for checkpoints and the log.
+        teacher: The teacher's policy name or folder.
+        model: What the student changes (``use_dwt=False`` for the ablation).
+        speech_samples: Train samples with speech (the first N of the train split).
+        epochs: Passes over those samples.
+        batch_size: Samples a batch (whole scenes).
+        lr: Peak AdamW learning rate (warm-up, cosine decay).
+        weight_decay: AdamW weight decay.
+        kd_weight: lambda_KD before the off-ramp.
+        kd_hold: Share of the steps at ``kd_weight`` before the linear fall to 0.
+        teacher_mode: ``"online"`` or ``"cached"``.
+        p_clean: Probability that a training clip stays clean.
+        seed: Initialisation, batch-order and augmentation seed.
+        threads: torch CPU threads.
+        val_limit: Val samples scored after each epoch (clean speech).
+    """
+
+    data: str
+    out: str
+    teacher: str = "teacher"
+    model: StudentConfig = field(default_factory=StudentConfig)
+    speech_samples: int = 4000
+    epochs: int = 6
+    batch_size: int = 32
+    lr: float = 1e-3
+    weight_decay: float = 1e-4
+    kd_weight: float = 10.0
+    kd_hold: float = 0.5
+    teacher_mode: str = "cached"
+    p_clean: float = 0.2
+    seed: int = 0
+    threads: int = 2
+    val_limit: int = 300
+
+    def __post_init__(self) -> None:
+        if self.teacher_mode not in TEACHER_MODES:
+            raise ConfigError(
+                f"teacher_mode must be one of {TEACHER_MODES}, got {self.teacher_mode!r}"
+            )
+        if self.epochs < 1 or self.speech_samples < 1:
+            raise ConfigError("epochs and speech_samples must be >= 1")
+        if not 0.0 <= self.kd_hold <= 1.0:
+            raise ConfigError(f"kd_hold must be in [0, 1], got {self.kd_hold}")
+
+    def to_json(self) -> dict[str, Any]:
+        d = asdict(self)
+        d["model"] = self.model.to_json()
+        return d
+
+
+def kd_lambda(step: int, total: int, weight: float, hold: float) -> float:
+    """The off-ramp: ``weight`` until ``hold * total``, then linear to 0 at ``total``."""
+    start = hold * total
+    if step < start:
+        return weight
+    return weight * max(0.0, 1.0 - (step - start) / max(1.0, total - start))
+
+
+@torch.no_grad()
+def teacher_cls(
+    teacher: torch.nn.Module,
+    images: torch.Tensor,
+    texts: list[str],
+    image_index: torch.Tensor | None = None,
+) -> torch.Tensor:
+    """The teacher's fused [CLS] (B, 384) of each text with its image."""
+    feats = teacher.encode_image(images)
+    if image_index is not None:
+        feats = [f[image_index] for f in feats]
+    tokens, mask = teacher.text_tokens(texts)
+    return teacher.encode_cls(feats, tokens, mask)
+
+
+def teacher_cls_table(
+    teacher: torch.nn.Module, ds: GraspDataset, progress: bool = False
+) -> torch.Tensor:
+    """(len(ds), 384) the teacher's [CLS] of every sample (its own image and instruction)."""
+    from tqdm import tqdm
+
+    table = torch.zeros(len(ds), 384)
+    for batch in tqdm(make_loader(ds, 64, seed=None), desc="teacher [CLS]", disable=not progress):
+        table[batch["index"]] = teacher_cls(
+            teacher, batch["images"], batch["instructions"], batch["image_index"]
+        )
+    return table
+
+
+def peak_rss_mb() -> float:
+    """Peak resident memory of this process so far, MiB (Linux reports KiB)."""
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+
+
+def train_student(cfg: StudentTrainConfig, progress: bool = True) -> Path:
+    """Trains (or resumes) a student; returns the newest checkpoint's JSON path."""
+    from tqdm import tqdm
+
+    from s2g_bench.student.evaluate import evaluate_student
+    from s2g_bench.train.policy import load_teacher
+
+    torch.set_num_threads(cfg.threads)
+    out = Path(cfg.out)
+    out.mkdir(parents=True, exist_ok=True)
+    teacher = load_teacher(cfg.teacher)
+    torch.manual_seed(cfg.seed)
+    student = Student.from_teacher(teacher, cfg.model)
+    params = [p for p in student.parameters() if p.requires_grad]
+    optimizer = torch.optim.AdamW(params, lr=cfg.lr, weight_decay=cfg.weight_decay)
+    history: list[dict[str, Any]] = []
+    start = 0
+    last = latest_checkpoint(out)
+    if last is not None:
+        record = load_checkpoint(last, student, optimizer)
+        now = json.loads(json.dumps(cfg.to_json()))
+        if {**record["train_config"], "out": cfg.out} != now:
+            raise ConfigError(f"{out} holds a run with another config; pick a new --out")
+        start, history = record["epoch"] + 1, record["history"]
+    crop, scale = teacher.cfg.crop, teacher.cfg.map_scale
+    train = GraspDataset(cfg.data, "train", crop, scale, cfg.speech_samples)
+    if len(train) < cfg.speech_samples:
+        raise ConfigError(
+            f"{cfg.data} has {len(train)} train samples, fewer than {cfg.speech_samples}"
+        )
+    val = GraspDataset(cfg.data, "val", crop, scale, cfg.val_limit)
+    ensure_speech(train.samples + val.samples, progress=progress)
+    val_teacher = teacher_cls_table(teacher, val)
+    t_setup = time.time()
+    table = teacher_cls_table(teacher, train, progress) if cfg.teacher_mode == "cached" else None
+    if table is not None:
+        del teacher  # the cached mode keeps only the table
+    setup_seconds = time.time() - t_setup
+    steps_per_epoch = len(list(make_loader(train, cfg.batch_size, 0).batch_sampler))
+    total = steps_per_epoch * cfg.epochs
+    for epoch in range(start, cfg.epochs):
+        student.train()
+        loader = make_loader(train, cfg.batch_size, seed=cfg.seed * 1000 + epoch)
+        t0, logs = time.time(), []
+        bar = tqdm(loader, desc=f"epoch {epoch + 1}/{cfg.epochs}", disable=not progress)
+        for k, batch in enumerate(bar):
+            step = epoch * steps_per_epoch + k
+            for group in optimizer.param_groups:
+                group["lr"] = _lr_at(step, total, cfg.lr)
+            idx = batch["index"].tolist()
+            clips = [
+                augmented(
+                    sample_speech(train.samples[i]), stable_seed(cfg.seed, epoch, i), cfg.p_clean
+                )
+                for i in idx
+            ]
+            tokens = speech_tokens(clips, cfg.model.k_utter)
+            if table is not None:
+                target_cls = table[batch["index"]]
+            else:
+                target_cls = teacher_cls(
+                    teacher, batch["images"], batch["instructions"], batch["image_index"]
+                )
+            out_ = student.forward_speech(batch["images"], tokens, batch["image_index"])
+            grasp = map_loss(out_["maps"], batch["maps"])
+            kd = (1.0 - F.cosine_similarity(out_["cls"], target_cls, dim=-1)).mean()
+            lam = kd_lambda(step, total, cfg.kd_weight, cfg.kd_hold)
+            loss = grasp + lam * kd
+            optimizer.zero_grad(set_to_none=True)
+            loss.backward()
+            optimizer.step()
+            logs.append((float(grasp.detach()), float(kd.detach())))
+            recent = np.mean(logs[-50:], axis=0)
+            bar.set_postfix(grasp=f"{recent[0]:.4f}", kd=f"{recent[1]:.4f}", lam=f"{lam:.2f}")
+        metrics = evaluate_student(student, val, teacher_cls=val_teacher)["aggregated"]
+        grasp_mean, kd_mean = np.mean(logs, axis=0)
+        history.append(
+            {
+                "epoch": epoch,
+                "grasp_loss": float(grasp_mean),
+                "kd_loss": float(kd_mean),
+                "val": metrics,
+                "seconds": round(time.time() - t0, 1),
+                "setup_seconds": round(setup_seconds, 1),
+                "peak_rss_mb": round(peak_rss_mb(), 1),
+            }
+        )
+        print(json.dumps(history[-1]), flush=True)
+        last = save_checkpoint(
+            out, epoch, student, optimizer, {"train_config": cfg.to_json(), "history": history}
+        )
+    return last

@@ -1,0 +1,196 @@
+"""The Speech2Grasp student: the DWT front end, what it inherits and trains, runs and cards."""
+
+import json
+import shutil
+
+import numpy as np
+import pytest
+import pywt
+import torch
+from torch.nn import functional as F
+
+from s2g_bench.errors import CheckpointError, ConfigError
+from s2g_bench.models.teacher import Teacher, TeacherConfig
+from s2g_bench.student.dwt import haar_subbands, stem_from_rgb
+from s2g_bench.student.model import Student, StudentConfig
+from s2g_bench.student.train import kd_lambda
+
+SMALL = TeacherConfig(widths=(4, 8, 8, 16))
+
+
+def _images(n: int = 2, seed: int = 0) -> torch.Tensor:
+    g = torch.Generator().manual_seed(seed)
+    return torch.randint(0, 256, (n, 3, 224, 224), generator=g, dtype=torch.uint8)
+
+
+def _teacher() -> Teacher:
+    torch.manual_seed(0)
+    teacher = Teacher(SMALL).eval()
+    with torch.no_grad():  # non-trivial FiLM so the [CLS] matters
+        for p in teacher.parameters():
+            p.add_(0.01 * torch.randn_like(p))
+    return teacher
+
+
+def test_haar_subbands_match_pywavelets():
+    x = torch.randn(2, 3, 16, 20, dtype=torch.float64)
+    ll, (lh, hl, hh) = pywt.dwt2(x.numpy(), "haar", axes=(-2, -1))
+    got = haar_subbands(x, ("LL", "LH", "HL", "HH")).numpy()
+    np.testing.assert_allclose(got, np.concatenate([ll, lh, hl, hh], axis=1), atol=1e-12)
+    assert haar_subbands(x).shape == (2, 9, 8, 10)  # HH dropped by default
+    with pytest.raises(ValueError, match="even"):
+        haar_subbands(torch.zeros(1, 3, 5, 4))
+
+
+def test_stem_on_subbands_equals_rgb_stem_without_hh():
+    x = np.random.default_rng(0).normal(size=(1, 3, 32, 48))
+    ll, (lh, hl, hh) = pywt.dwt2(x, "haar", axes=(-2, -1))
+    smooth = torch.from_numpy(pywt.idwt2((ll, (lh, hl, np.zeros_like(hh))), "haar", axes=(-2, -1)))
+    w = torch.randn(8, 3, 3, 3, dtype=torch.float64)
+    rgb = F.conv2d(smooth, w, stride=2, padding=1)
+    sub = F.conv2d(haar_subbands(smooth), stem_from_rgb(w), padding=1)
+    torch.testing.assert_close(sub, rgb)
+
+
+def test_rgb_student_with_identity_projector_is_the_teacher():
+    teacher = _teacher()
+    student = Student.from_teacher(teacher, StudentConfig(use_dwt=False)).eval()
+    tokens, mask = teacher.text_tokens(["grasp the mug by its handle"])
+    tokens = tokens[:, : int(mask.sum())]  # the student's tokens carry no padding
+    with torch.no_grad():
+        t = teacher(_images(1), tokens, torch.ones(tokens.shape[:2], dtype=torch.bool))
+        s = student.forward_speech(_images(1), tokens)
+    torch.testing.assert_close(s["cls"], t["cls"])
+    torch.testing.assert_close(s["maps"], t["maps"])
+
+
+def test_only_projector_and_first_stages_train():
+    student = Student.from_teacher(_teacher(), StudentConfig(trained_stages=2))
+    trained = {n for n, p in student.named_parameters() if p.requires_grad}
+    assert trained and all(
+        n.startswith(("projector.", "encoder.stages.0.", "encoder.stages.1.")) for n in trained
+    )
+    assert student.encoder.stages[0][0].in_channels == 9
+    student.train()
+    assert (
+        not student.head.training and not student.decoder.training and not student.fusion.training
+    )
+    assert student.encoder.stages[0].training and student.projector.training
+    out = student.forward_speech(_images(1), torch.randn(2, 9, 384), torch.tensor([0, 0]))
+    out["maps"].sum().backward()
+    assert student.head.out.weight.grad is None
+    assert student.encoder.stages[0][0].weight.grad is not None
+    with pytest.raises(ConfigError):
+        student.forward_speech(_images(1), torch.randn(9, 384))
+
+
+def test_kd_lambda_off_ramp():
+    assert kd_lambda(0, 100, 10.0, 0.5) == 10.0
+    assert kd_lambda(49, 100, 10.0, 0.5) == 10.0
+    assert kd_lambda(75, 100, 10.0, 0.5) == pytest.approx(5.0)
+    assert kd_lambda(100, 100, 10.0, 0.5) == 0.0
+    values = [kd_lambda(k, 100, 10.0, 0.5) for k in range(101)]
+    assert all(a >= b for a, b in zip(values, values[1:], strict=False))
+
+
+def test_shuffled_order_pairs_different_commands():
+    from s2g_bench.student.diagnose import shuffled_order
+
+    texts = ["a", "a", "b", "c", "c", "d"]
+    order = shuffled_order(texts)
+    assert sorted(order) == list(range(len(texts)))
+    assert all(texts[i] != texts[j] for i, j in enumerate(order))
+
+
+@pytest.fixture(scope="module")
+def tiny_setup(tmp_path_factory):
+    """A 12-sample dataset and a small exported teacher."""
+    from s2g_bench.data.generate import DataConfig, generate
+    from s2g_bench.train.policy import export_teacher
+
+    root = tmp_path_factory.mktemp("student")
+    generate(
+        root / "data",
+        DataConfig(samples={"train": 8, "val": 2, "test": 2}, samples_per_shard=8),
+        progress=False,
+    )
+    export_teacher(_teacher(), root / "teacher", {"name": "teacher"})
+    return root
+
+
+def _cfg(root, out, **kw):
+    from s2g_bench.student.train import StudentTrainConfig
+
+    return StudentTrainConfig(
+        data=str(root / "data"),
+        out=str(out),
+        teacher=str(root / "teacher"),
+        speech_samples=8,
+        epochs=2,
+        batch_size=4,
+        threads=1,
+        val_limit=2,
+        **kw,
+    )
+
+
+def test_training_resumes_and_cached_equals_online(tiny_setup):
+    from safetensors.torch import load_file
+
+    from s2g_bench.student.train import train_student
+
+    root = tiny_setup
+    full = train_student(_cfg(root, root / "a"), progress=False)
+    (root / "b").mkdir()
+    for name in ("ckpt-000.json", "ckpt-000.safetensors"):
+        shutil.copy(root / "a" / name, root / "b" / name)
+    resumed = train_student(_cfg(root, root / "b"), progress=False)
+    online = train_student(_cfg(root, root / "c", teacher_mode="online"), progress=False)
+    a, b, c = (load_file(str(p.with_suffix(".safetensors"))) for p in (full, resumed, online))
+    for key in a:
+        if key.startswith("model."):
+            torch.testing.assert_close(a[key], b[key])
+            # the same targets up to float rounding (batched differently), which Adam's
+            # normalised steps amplify a little where gradients are ~0
+            torch.testing.assert_close(a[key], c[key], atol=2e-3, rtol=1e-2)
+    history = json.loads(full.read_text())["history"]
+    online_history = json.loads(online.read_text())["history"]
+    for x, y in zip(history, online_history, strict=True):
+        assert x["kd_loss"] == pytest.approx(y["kd_loss"], rel=1e-5)
+    assert len(history) == 2 and 0.0 <= history[-1]["val"]["cos_mean"] <= 1.0
+    with pytest.raises(ConfigError, match="another config"):
+        train_student(_cfg(root, root / "a", lr=0.5), progress=False)
+
+
+def test_export_load_and_refusals(tiny_setup):
+    from s2g_bench.student.policy import export_student, load_student
+    from s2g_bench.student.train import train_student
+
+    root = tiny_setup
+    last = train_student(_cfg(root, root / "a"), progress=False)  # resumes: already done
+    from s2g_bench.train.checkpoint import load_checkpoint
+    from s2g_bench.train.policy import load_teacher
+
+    student = Student.from_teacher(load_teacher(root / "teacher"), StudentConfig())
+    load_checkpoint(last, student)
+    folder = export_student(
+        student, root / "s2g", str(root / "teacher"), {"name": "s2g", "speech_samples": 8}
+    )
+    again = load_student(folder)
+    tokens = torch.randn(1, 9, 384)
+    torch.testing.assert_close(
+        again.forward_speech(_images(1), tokens)["maps"],
+        student.eval().forward_speech(_images(1), tokens)["maps"],
+    )
+    # a corrupt weights file
+    bad = root / "bad"
+    shutil.copytree(folder, bad)
+    (bad / "model.safetensors").write_bytes(b"not safetensors")
+    with pytest.raises(CheckpointError):
+        load_student(bad)
+    # a teacher that changed after the student was trained
+    card = json.loads((folder / "card.json").read_text())
+    card["teacher_sha256"] = "0" * 64
+    (bad / "card.json").write_text(json.dumps(card))
+    with pytest.raises(CheckpointError, match="retrain"):
+        load_student(bad)
