@@ -26,6 +26,7 @@ def _cmd_train(args: argparse.Namespace) -> int:
         epochs=args.epochs,
         batch_size=args.batch_size,
         lr=args.lr,
+        stage_lr_scale=args.stage_lr_scale,
         kd_weight=args.kd_weight,
         kd_hold=args.kd_hold,
         teacher_mode=args.teacher_mode,
@@ -134,9 +135,10 @@ def add_subcommands(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--out", default=str(cache_dir() / "runs" / "speech2grasp"), help="run folder")
     p.add_argument("--teacher", default="teacher", help="teacher policy name or folder")
     p.add_argument("--speech-samples", type=int, default=4000, help="first N train samples")
-    p.add_argument("--epochs", type=int, default=6)
+    p.add_argument("--epochs", type=int, default=4)
     p.add_argument("--batch-size", type=int, default=32)
-    p.add_argument("--lr", type=float, default=1e-3)
+    p.add_argument("--lr", type=float, default=1e-3, help="projector's peak learning rate")
+    p.add_argument("--stage-lr-scale", type=float, default=0.1, help="first stages' lr share")
     p.add_argument("--kd-weight", type=float, default=10.0, help="lambda_KD before the off-ramp")
     p.add_argument("--kd-hold", type=float, default=0.5, help="share of steps before the ramp")
     p.add_argument("--teacher-mode", default="cached", choices=["online", "cached"])

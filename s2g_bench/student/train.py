@@ -49,7 +49,9 @@ class StudentTrainConfig:
         speech_samples: Train samples with speech (the first N of the train split).
         epochs: Passes over those samples.
         batch_size: Samples a batch (whole scenes).
-        lr: Peak AdamW learning rate (warm-up, cosine decay).
+        lr: Peak AdamW learning rate of the projector (warm-up, cosine decay).
+        stage_lr_scale: The first encoder stages' rate as a share of ``lr`` (they are only
+            lightly fine-tuned, to keep the teacher's features).
         weight_decay: AdamW weight decay.
         kd_weight: lambda_KD before the off-ramp.
         kd_hold: Share of the steps at ``kd_weight`` before the linear fall to 0.
@@ -65,9 +67,10 @@ class StudentTrainConfig:
     teacher: str = "teacher"
     model: StudentConfig = field(default_factory=StudentConfig)
     speech_samples: int = 4000
-    epochs: int = 6
+    epochs: int = 4
     batch_size: int = 32
     lr: float = 1e-3
+    stage_lr_scale: float = 0.1
     weight_decay: float = 1e-4
     kd_weight: float = 10.0
     kd_hold: float = 0.5
@@ -148,8 +151,12 @@ def train_student(cfg: StudentTrainConfig, progress: bool = True) -> Path:
     teacher = load_teacher(cfg.teacher)
     torch.manual_seed(cfg.seed)
     student = Student.from_teacher(teacher, cfg.model)
-    params = [p for p in student.parameters() if p.requires_grad]
-    optimizer = torch.optim.AdamW(params, lr=cfg.lr, weight_decay=cfg.weight_decay)
+    stages = [p for m in student.trained_modules()[1:] for p in m.parameters()]
+    groups = [
+        {"params": list(student.projector.parameters()), "lr_scale": 1.0},
+        {"params": stages, "lr_scale": cfg.stage_lr_scale},
+    ]
+    optimizer = torch.optim.AdamW(groups, lr=cfg.lr, weight_decay=cfg.weight_decay)
     history: list[dict[str, Any]] = []
     start = 0
     last = latest_checkpoint(out)
@@ -183,7 +190,7 @@ def train_student(cfg: StudentTrainConfig, progress: bool = True) -> Path:
         for k, batch in enumerate(bar):
             step = epoch * steps_per_epoch + k
             for group in optimizer.param_groups:
-                group["lr"] = _lr_at(step, total, cfg.lr)
+                group["lr"] = _lr_at(step, total, cfg.lr) * group["lr_scale"]
             idx = batch["index"].tolist()
             clips = [
                 augmented(

@@ -87,7 +87,9 @@ def render_readme(card: dict[str, Any]) -> str:
         "## Model",
         f"U-shaped encoder-decoder (widths {m['widths']}), frozen all-MiniLM-L6-v2 tokens, "
         f"ALBEF-style fusion ({m['fusion_layers']} layer, {m['fusion_heads']} heads) whose [CLS] "
-        f"is injected into the bottleneck by FiLM; use_language={m['use_language']}; "
+        f"is injected by FiLM into the bottleneck"
+        f"{' and after each decoder stage' if m.get('decoder_film') else ''}; "
+        f"use_language={m['use_language']}; "
         f"{card['parameters']:,} trained parameters. Input: the 224x224 RGB image cropped to "
         f"{m['crop']} (top, left, height, width); maps at half that resolution.",
         "",
