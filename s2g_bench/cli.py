@@ -19,16 +19,8 @@ def _cmd_oracle(args: argparse.Namespace) -> int:
 
 
 def _cmd_main(args: argparse.Namespace) -> int:
-    """The README's main job on the shipped defaults."""
-    from s2g_bench.bench.oracle import run_oracle
-
-    for env_id, split, n in (
-        ("S2G-SingleObject-v0", "seen", 20),
-        ("S2G-SingleObject-v0", "unseen", 20),
-        ("S2G-MultiObject-v0", "all", 10),
-    ):
-        print(run_oracle(env_id, n, 0, split).line(), flush=True)
-    return 0
+    """The README's main job on the shipped defaults: the ``quick`` benchmark suite."""
+    return main(["evaluate", "--suite", "quick", "--out", "out/quick"])
 
 
 def _cmd_record(args: argparse.Namespace) -> int:
@@ -44,7 +36,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="s2g-bench", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
 
-    p = sub.add_parser("main", help="run the main job on the shipped defaults")
+    p = sub.add_parser("main", help="the main job: evaluate --suite quick --out out/quick")
     p.set_defaults(func=_cmd_main)
 
     p = sub.add_parser("oracle", help="success rates of the scripted ground-truth oracle")
@@ -62,11 +54,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default="recordings")
     p.set_defaults(func=_cmd_record)
 
+    from s2g_bench.bench.cli import add_subcommands as add_bench
     from s2g_bench.data.cli import add_subcommands as add_data
     from s2g_bench.speech.cli import add_subcommands as add_speech
+    from s2g_bench.student.cli import add_subcommands as add_student
     from s2g_bench.train.cli import add_subcommands as add_train
 
-    for add in (add_speech, add_data, add_train):
+    for add in (add_speech, add_data, add_train, add_student, add_bench):
         add(sub)
     return parser
 

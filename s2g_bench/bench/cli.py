@@ -1,0 +1,90 @@
+"""``s2g-bench evaluate``: run a benchmark suite from ``tasks/``.
+
+Examples::
+
+    s2g-bench evaluate --suite quick --out out/quick
+    s2g-bench evaluate --suite robustness --voices joe espeak_us_m3 --conditions clean babble
+    s2g-bench evaluate --suite paper --policies gt-oracle text-oracle --reruns 2 --workers 2
+
+The main job (``s2g-bench main``) is the first of these.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+DEFAULT_OUT = "out"  # git-ignored
+
+
+def _cmd_evaluate(args: argparse.Namespace) -> int:
+    from s2g_bench.bench.evaluate import evaluate_suite
+    from s2g_bench.bench.suites import list_suites, load_suite
+
+    if args.list:
+        for name in list_suites():
+            print(f"{name:14s} {load_suite(name).description}")
+        return 0
+    suite = load_suite(args.suite).override(
+        reruns=args.reruns,
+        policies=args.policies,
+        voices=args.voices,
+        acoustic=args.conditions,
+        camera=args.camera_noise,
+        seed=args.seed,
+        items=args.items,
+        episodes=args.episodes,
+    )
+    out = Path(args.out or Path(DEFAULT_OUT) / suite.name)
+    results = evaluate_suite(suite, out, args.workers, args.record, progress=not args.quiet)
+    for row in results["aggregated"]:
+        figures = " ".join(
+            f"{k} {row[k]:.3f}" for k in ("S", "U", "H", "success") if row.get(k) is not None
+        )
+        print(f"{row['metric']:9s} {row['policy']:22s} {row['condition']:28s} {figures}")
+    print(f"wrote {out / 'results.json'} and {out / 'report.md'}")
+    return 0
+
+
+def add_subcommands(sub: argparse._SubParsersAction) -> None:
+    """Adds ``evaluate`` to the ``s2g-bench`` parser."""
+    p = sub.add_parser("evaluate", help="run a benchmark suite (tasks/NAME.toml)")
+    p.add_argument("--suite", default="quick", help="a suite in tasks/ or a .toml path")
+    p.add_argument("--out", default=None, help=f"output folder (default {DEFAULT_OUT}/SUITE)")
+    p.add_argument("--reruns", type=int, default=None, help="re-runs (seeds); default the suite's")
+    p.add_argument("--policies", nargs="+", default=None, help="replace the suite's policies")
+    p.add_argument(
+        "--voices",
+        nargs="+",
+        default=None,
+        help="replace the suite's voices (names or sets: training, unseen, user)",
+    )
+    p.add_argument(
+        "--conditions",
+        nargs="+",
+        default=None,
+        help="replace the suite's acoustic conditions (clean, stationary, ...)",
+    )
+    p.add_argument(
+        "--camera-noise",
+        nargs="+",
+        default=None,
+        choices=["none", "mild", "severe"],
+        help="replace the suite's camera noise levels",
+    )
+    p.add_argument("--workers", type=int, default=2, help="worker processes (1: this one)")
+    p.add_argument(
+        "--record",
+        type=int,
+        default=0,
+        metavar="N",
+        help="record the first N execution episodes of each policy to Rerun",
+    )
+    p.add_argument("--seed", type=int, default=None, help="replace the suite's seed")
+    p.add_argument("--items", type=int, default=None, help="replace detection.items")
+    p.add_argument(
+        "--episodes", type=int, default=None, help="replace execution.episodes (per object split)"
+    )
+    p.add_argument("--list", action="store_true", help="list the suites and exit")
+    p.add_argument("--quiet", action="store_true", help="no progress bars")
+    p.set_defaults(func=_cmd_evaluate)

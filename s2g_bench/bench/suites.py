@@ -1,0 +1,264 @@
+"""Benchmark suites as data: ``tasks/<name>.toml`` read into frozen dataclasses and validated.
+
+A suite names its policies, its conditions (voice x acoustic condition x camera noise), how
+many re-runs (seeds), and what to run: detection on the first ``items`` samples of the
+dataset's test split, and execution of ``episodes`` episodes per object split in an env::
+
+    name = "quick"
+    seed = 0
+    reruns = 1
+    policies = ["gt-oracle", "random", "text-oracle", "whisper-cascade"]
+    conditions = [{voice = "joe", acoustic = "clean", camera = "none"}]
+    # or a grid, every combination in order (voice selections such as "unseen" allowed):
+    # [grid]
+    # voices = ["joe", "unseen"]
+    # acoustic = ["clean", "babble"]
+    # camera = ["none"]
+    [detection]
+    items = 100            # 0 skips detection
+    [execution]
+    env = "S2G-SingleObject-v0"
+    episodes = 3           # per object split; 0 skips execution
+    object_splits = ["seen", "unseen"]
+
+:meth:`Suite.override` applies the command line's ``--reruns --policies --voices
+--conditions --camera-noise --seed --items --episodes``.
+"""
+
+from __future__ import annotations
+
+import itertools
+import tomllib
+from collections.abc import Sequence
+from dataclasses import asdict, dataclass, field, replace
+from pathlib import Path
+from typing import Any
+
+from s2g_bench.errors import ConfigError, UnknownObjectError
+from s2g_bench.paths import tasks_dir
+
+CAMERA_LEVELS = ("none", "mild", "severe")
+_TOP_KEYS = {"name", "description", "seed", "reruns", "policies", "conditions", "grid"}
+_TOP_KEYS |= {"detection", "execution"}
+
+
+@dataclass(frozen=True)
+class Condition:
+    """What a policy hears and sees: a voice, an acoustic condition and a camera noise level."""
+
+    voice: str
+    acoustic: str = "clean"
+    camera: str = "none"
+
+    def __post_init__(self) -> None:
+        from s2g_bench.speech import acoustics, voices
+
+        voices.get_voice(self.voice)  # UnknownObjectError naming the known voices
+        acoustics.get_condition(self.acoustic)
+        if self.camera not in CAMERA_LEVELS:
+            raise UnknownObjectError(
+                f"unknown camera noise {self.camera!r}; known: {', '.join(CAMERA_LEVELS)}"
+            )
+
+    @property
+    def name(self) -> str:
+        """``voice/acoustic/camera``, e.g. ``joe/clean/none``."""
+        return f"{self.voice}/{self.acoustic}/{self.camera}"
+
+
+@dataclass(frozen=True)
+class DetectionConfig:
+    """The rectangle metric on the dataset's test split.
+
+    Attributes:
+        items: How many test samples, from the first; 0 skips detection.
+        dataset: Dataset folder; "" uses the default 15K dataset when it holds enough test
+            samples, else generates a test-only one under ``.cache/datasets/``.
+    """
+
+    items: int = 0
+    dataset: str = ""
+
+    def __post_init__(self) -> None:
+        if self.items < 0:
+            raise ConfigError(f"detection.items must be >= 0, got {self.items}")
+
+
+@dataclass(frozen=True)
+class ExecutionConfig:
+    """Physical grasping in an env.
+
+    Attributes:
+        env: ``S2G-SingleObject-v0`` or ``S2G-MultiObject-v0``.
+        episodes: Episodes per object split and condition; 0 skips execution.
+        object_splits: Category splits to draw objects from; each gives S or U.
+        resolution: Head-camera side, pixels (the learned policies need 224).
+    """
+
+    env: str = "S2G-SingleObject-v0"
+    episodes: int = 0
+    object_splits: tuple[str, ...] = ("seen", "unseen")
+    resolution: int = 224
+
+    def __post_init__(self) -> None:
+        from s2g_bench.envs.config import OBJECT_SPLITS
+        from s2g_bench.envs.registration import ALL_ENVS
+
+        if self.env not in ALL_ENVS:
+            raise UnknownObjectError(f"unknown env {self.env!r}; known: {', '.join(ALL_ENVS)}")
+        if self.episodes < 0:
+            raise ConfigError(f"execution.episodes must be >= 0, got {self.episodes}")
+        bad = [s for s in self.object_splits if s not in OBJECT_SPLITS]
+        if bad or not self.object_splits:
+            raise ConfigError(f"execution.object_splits must be from {OBJECT_SPLITS}, got {bad}")
+
+
+@dataclass(frozen=True)
+class Suite:
+    """A benchmark suite (see the module docstring for the file format)."""
+
+    name: str
+    policies: tuple[str, ...]
+    conditions: tuple[Condition, ...]
+    description: str = ""
+    seed: int = 0
+    reruns: int = 1
+    detection: DetectionConfig = field(default_factory=DetectionConfig)
+    execution: ExecutionConfig = field(default_factory=ExecutionConfig)
+
+    def __post_init__(self) -> None:
+        from s2g_bench.policies.registry import check_known
+
+        if self.reruns < 1:
+            raise ConfigError(f"reruns must be >= 1, got {self.reruns}")
+        if not self.policies:
+            raise ConfigError(f"suite {self.name!r} lists no policies")
+        for name in self.policies:
+            check_known(name)
+        if not self.conditions:
+            raise ConfigError(f"suite {self.name!r} has no conditions")
+        if len(set(self.conditions)) != len(self.conditions):
+            raise ConfigError(f"suite {self.name!r} repeats a condition")
+
+    def to_json(self) -> dict[str, Any]:
+        d = asdict(self)
+        d["conditions"] = [{**asdict(c), "name": c.name} for c in self.conditions]
+        return d
+
+    def override(
+        self,
+        *,
+        reruns: int | None = None,
+        policies: Sequence[str] | None = None,
+        voices: Sequence[str] | None = None,
+        acoustic: Sequence[str] | None = None,
+        camera: Sequence[str] | None = None,
+        seed: int | None = None,
+        items: int | None = None,
+        episodes: int | None = None,
+    ) -> Suite:
+        """A copy with the given fields replaced.
+
+        ``voices``, ``acoustic`` and ``camera`` replace that axis: the conditions become every
+        combination of the given (or, for an axis not given, the suite's own) values.
+        """
+        s = self
+        if voices or acoustic or camera:
+            axes = [list(dict.fromkeys(getattr(c, k) for c in s.conditions)) for k in _AXES]
+            given = (_voice_names(voices) if voices else None, acoustic, camera)
+            axes = [list(g) if g else a for g, a in zip(given, axes, strict=True)]
+            s = replace(s, conditions=_grid(*axes))
+        if policies:
+            s = replace(s, policies=tuple(dict.fromkeys(policies)))
+        if reruns is not None:
+            s = replace(s, reruns=reruns)
+        if seed is not None:
+            s = replace(s, seed=seed)
+        if items is not None:
+            s = replace(s, detection=replace(s.detection, items=items))
+        if episodes is not None:
+            s = replace(s, execution=replace(s.execution, episodes=episodes))
+        return s
+
+
+_AXES = ("voice", "acoustic", "camera")
+
+
+def _voice_names(selection: Sequence[str]) -> list[str]:
+    """Voice names and sets (``"unseen"``, ``"user"``...) expanded, in order."""
+    from s2g_bench.speech.voices import resolve_voices
+
+    return list(dict.fromkeys(v for sel in selection for v in resolve_voices(sel)))
+
+
+def _grid(voices: Sequence[str], acoustic: Sequence[str], camera: Sequence[str]):
+    return tuple(Condition(v, a, c) for v, a, c in itertools.product(voices, acoustic, camera))
+
+
+def list_suites() -> tuple[str, ...]:
+    """Names of the suites in ``tasks/``."""
+    return tuple(sorted(p.stem for p in tasks_dir().glob("*.toml")))
+
+
+def _section(cls: type, data: Any, where: str) -> Any:
+    if not isinstance(data, dict):
+        raise ConfigError(f"{where} must be a table, got {data!r}")
+    unknown = set(data) - set(cls.__dataclass_fields__)
+    if unknown:
+        raise ConfigError(
+            f"{where}: unknown key(s) {sorted(unknown)}; known: {sorted(cls.__dataclass_fields__)}"
+        )
+    return cls(**{k: tuple(v) if isinstance(v, list) else v for k, v in data.items()})
+
+
+def parse_suite(data: dict[str, Any], where: str = "suite") -> Suite:
+    """A :class:`Suite` from a parsed TOML table (raises :class:`ConfigError` on bad keys)."""
+    unknown = set(data) - _TOP_KEYS
+    if unknown:
+        raise ConfigError(f"{where}: unknown key(s) {sorted(unknown)}; known: {sorted(_TOP_KEYS)}")
+    if ("conditions" in data) == ("grid" in data):
+        raise ConfigError(f"{where}: give either 'conditions' or a [grid], not both or neither")
+    if "grid" in data:
+        g = data["grid"]
+        if not isinstance(g, dict) or set(g) - {"voices", "acoustic", "camera"}:
+            raise ConfigError(f"{where}: [grid] takes voices, acoustic and camera lists")
+        conditions = _grid(
+            _voice_names(g.get("voices", ["joe"])),
+            g.get("acoustic", ["clean"]),
+            g.get("camera", ["none"]),
+        )
+    else:
+        conditions = tuple(
+            _section(Condition, c, f"{where}: condition") for c in data["conditions"]
+        )
+    return Suite(
+        name=str(data.get("name", where)),
+        description=str(data.get("description", "")),
+        seed=int(data.get("seed", 0)),
+        reruns=int(data.get("reruns", 1)),
+        policies=tuple(data.get("policies", ())),
+        conditions=conditions,
+        detection=_section(DetectionConfig, data.get("detection", {}), f"{where}: [detection]"),
+        execution=_section(ExecutionConfig, data.get("execution", {}), f"{where}: [execution]"),
+    )
+
+
+def load_suite(name_or_path: str | Path) -> Suite:
+    """The suite ``tasks/<name>.toml``, or one read from a ``.toml`` path.
+
+    Raises:
+        UnknownObjectError: no such suite (the message lists those in ``tasks/``).
+        ConfigError: the file does not parse or holds unknown or invalid values.
+    """
+    path = Path(name_or_path)
+    if path.suffix != ".toml":
+        path = tasks_dir() / f"{name_or_path}.toml"
+    if not path.is_file():
+        raise UnknownObjectError(
+            f"unknown suite {str(name_or_path)!r}; known: {', '.join(list_suites()) or 'none'}"
+        )
+    try:
+        data = tomllib.loads(path.read_text())
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(f"{path}: not valid TOML ({exc})") from exc
+    return parse_suite(data, where=str(path))

@@ -1,0 +1,142 @@
+"""The one interface every benchmarked policy implements.
+
+A policy sees one observation-like :class:`PolicyInput` at a time and returns a
+:class:`PolicyOutput`: the top-1 grasp rectangle, optionally its maps and transcript, and two
+latencies measured inside :meth:`GraspPolicy.act`. The evaluator (``s2g_bench.bench``) hands
+the same input to every policy of a run, so they are timed side by side.
+
+A new policy is a subclass of :class:`GraspPolicy` plus a loader
+``load(name: str, folder: Path, card: dict) -> GraspPolicy`` named in
+:mod:`s2g_bench.policies.registry` (or in its card's ``"loader"`` key), reading
+``policies/<name>/card.json``. Keys of the card the benchmark itself reads:
+
+==================  ==========================================================================
+``kind``            what the policy is (``"cascade"``, ``"text-oracle"``, ``"student"``...)
+``description``     one line for the report
+``speech_samples``  speech training samples the policy saw (reported; absent means "n/a")
+``loader``          ``"module:function"``, only for policies the registry does not list
+==================  ==========================================================================
+
+Latencies, both from the moment ``act`` is called, in milliseconds:
+
+* ``cls_ms``: speech or text in, to the fused [CLS] (for a cascade: transcription, text
+  tokens, image encoder and fusion); None for a policy without one (oracle, random).
+* ``grasp_ms``: to the rectangle (the maps decoded and post-processed), so ``grasp_ms >=
+  cls_ms``.
+
+Multi-object episodes call ``act`` once per target with ``step`` = 0, 1, ...: ``instruction``
+holds the whole command ("grasp the bear then the bottle"), from which a text policy reads the
+current target's part (:func:`s2g_bench.policies.teacher_policies.sub_command`), and ``speech``
+is the clip of that part alone ("grasp the bottle"), since a waveform cannot be split at
+"then" the way a transcript can.
+"""
+
+from __future__ import annotations
+
+import abc
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from s2g_bench.errors import ConfigError
+
+MODALITIES = ("text", "speech", "oracle", "none")
+
+
+@dataclass(frozen=True)
+class PolicyInput:
+    """What a policy may look at for one grasp.
+
+    Attributes:
+        image: (H, W, 3) uint8 head-camera RGB (224x224 for the learned policies).
+        instruction: The true command text (only ``text`` policies may read it).
+        speech: (N,) float32 waveform of the spoken command (of the current target's part in a
+            sequence), or None when no policy of the run listens.
+        sample_rate: Rate of ``speech``, Hz.
+        gt_rects: (K, 5) ground-truth rectangles of the current target (``oracle`` only).
+        gt_parts: Part name of each ``gt_rects`` row.
+        target_part: The part the command names, "" for none (``oracle`` only).
+        step: Index of the current target in a sequence command (0 for one target).
+        seed: Seed for the policy's own randomness for this grasp, fixed by the evaluator from
+            (suite seed, re-run, item), so results do not depend on the order of calls.
+    """
+
+    image: np.ndarray
+    instruction: str = ""
+    speech: np.ndarray | None = None
+    sample_rate: int = 16_000
+    gt_rects: np.ndarray = field(default_factory=lambda: np.zeros((0, 5), np.float32))
+    gt_parts: tuple[str, ...] = ()
+    target_part: str = ""
+    step: int = 0
+    seed: int = 0
+
+
+@dataclass(frozen=True)
+class PolicyOutput:
+    """One grasp decision.
+
+    Attributes:
+        rect: (5,) float32 ``[cx, cy, angle, width, height]``, image pixels and radians.
+        maps: (4, h, w) float32 predicted maps (quality, cos 2theta, sin 2theta, width) over
+            the policy's crop, or None.
+        transcript: What an ASR heard, for cascades; None otherwise.
+        cls_ms: Milliseconds from input to the fused [CLS]; None without one.
+        grasp_ms: Milliseconds from input to ``rect``.
+    """
+
+    rect: np.ndarray
+    maps: np.ndarray | None = None
+    transcript: str | None = None
+    cls_ms: float | None = None
+    grasp_ms: float = 0.0
+
+    def __post_init__(self) -> None:
+        rect = np.asarray(self.rect, np.float32).reshape(-1)
+        if rect.shape != (5,):
+            raise ConfigError(f"a policy's rect must have 5 values, got shape {rect.shape}")
+        object.__setattr__(self, "rect", rect)
+
+
+class GraspPolicy(abc.ABC):
+    """Base of every benchmarked policy.
+
+    Args:
+        name: The registry name (``"whisper-cascade"``...).
+        modality: What it listens to: ``"text"``, ``"speech"``, ``"oracle"`` (ground truth) or
+            ``"none"``.
+        card: The policy's ``card.json``.
+    """
+
+    def __init__(self, name: str, modality: str, card: dict[str, Any] | None = None) -> None:
+        if modality not in MODALITIES:
+            raise ConfigError(f"modality must be one of {MODALITIES}, got {modality!r}")
+        self.name, self.modality, self.card = name, modality, dict(card or {})
+
+    @property
+    def speech_samples(self) -> int | None:
+        """Speech training samples from the card, or None when it gives none."""
+        n = self.card.get("speech_samples")
+        return None if n is None else int(n)
+
+    @abc.abstractmethod
+    def act(self, inp: PolicyInput) -> PolicyOutput:
+        """The grasp for one input (see the module docstring for the timings)."""
+
+    def warm_up(self, inp: PolicyInput) -> None:
+        """One untimed call, so that lazy loading (text encoder, ASR) is not counted as
+        latency; the evaluator calls it once per process with a spoken "grasp the mug"."""
+        self.act(inp)
+
+    def close(self) -> None:  # noqa: B027  (an optional hook, not abstract)
+        """Releases what the policy holds (nothing by default)."""
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}(name={self.name!r}, modality={self.modality!r})"
+
+
+def elapsed_ms(start: float) -> float:
+    """Milliseconds since ``start`` (a :func:`time.perf_counter` value)."""
+    return (time.perf_counter() - start) * 1e3
