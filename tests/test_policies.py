@@ -135,3 +135,29 @@ def test_text_oracle_and_a_cascade_share_the_interface():
     assert asr.calls == 1  # the same clip is transcribed once
     with pytest.raises(ConfigError, match="speech"):
         cascade.act(PolicyInput(_image(), "no speech"))
+
+
+STUDENTS = ("speech2grasp", "speech2grasp-nodwt", "speech2grasp-75", "speech2grasp-50")
+
+
+@pytest.mark.parametrize("name", STUDENTS)
+def test_shipped_student_cards_are_complete(name):
+    card = read_card(name)
+    assert card["kind"] == "student" and card["modality"] == "speech"
+    assert card["speech_samples"] == card["train"]["speech_samples"] > 0
+    assert card["teacher"] == "teacher" and card["test_metrics"]["none"]["cos_mean"] > 0.9
+
+
+@pytest.mark.parametrize("name", STUDENTS[:2])
+def test_students_grasp_from_speech(name):
+    from s2g_bench.speech.speak import speak_command
+
+    policy = load_policy(name)
+    assert policy.modality == "speech"
+    wave, _ = speak_command("grasp the mug by its handle", "joe", "clean", seed=0)
+    out = policy.act(PolicyInput(_image(), "ignored", wave))
+    assert out.rect.shape == (5,) and out.maps.shape == (4, 80, 112)
+    assert out.transcript is None and 0 < out.cls_ms <= out.grasp_ms
+    np.testing.assert_array_equal(policy.act(PolicyInput(_image(), "x", wave)).rect, out.rect)
+    with pytest.raises(ConfigError, match="speech"):
+        policy.act(PolicyInput(_image(), "no speech"))

@@ -11,7 +11,7 @@ from torch.nn import functional as F
 
 from s2g_bench.errors import CheckpointError, ConfigError
 from s2g_bench.models.teacher import Teacher, TeacherConfig
-from s2g_bench.student.dwt import haar_subbands, stem_from_rgb
+from s2g_bench.student.dwt import denoised_subbands, haar_inverse, haar_subbands, stem_from_rgb
 from s2g_bench.student.model import Student, StudentConfig
 from s2g_bench.student.train import kd_lambda
 
@@ -40,6 +40,36 @@ def test_haar_subbands_match_pywavelets():
     assert haar_subbands(x).shape == (2, 9, 8, 10)  # HH dropped by default
     with pytest.raises(ValueError, match="even"):
         haar_subbands(torch.zeros(1, 3, 5, 4))
+
+
+def test_haar_inverse_reconstructs_and_matches_pywavelets():
+    x = torch.randn(2, 3, 16, 20, dtype=torch.float64)
+    sub = haar_subbands(x, ("LL", "LH", "HL", "HH"))
+    torch.testing.assert_close(haar_inverse(sub), x)
+    c = 3
+    bands = [sub[:, k * c : (k + 1) * c].numpy() for k in range(4)]
+    expected = pywt.idwt2((bands[0], tuple(bands[1:])), "haar", axes=(-2, -1))
+    np.testing.assert_allclose(haar_inverse(sub).numpy(), expected, atol=1e-12)
+
+
+def _blocks(seed: int = 0) -> torch.Tensor:
+    """(1, 3, 64, 96) piecewise-constant image in [-0.5, 0.5], like a flat-shaded render."""
+    g = torch.Generator().manual_seed(seed)
+    coarse = torch.rand(1, 3, 4, 6, generator=g) - 0.5
+    return coarse.repeat_interleave(16, 2).repeat_interleave(16, 3)
+
+
+def test_shrinkage_is_exact_identity_on_clean_images_and_denoises_noisy_ones():
+    clean = _blocks()
+    plain = haar_subbands(clean)
+    assert torch.equal(denoised_subbands(clean), plain)  # HH is 0: sigma 0, bit for bit
+    assert torch.equal(denoised_subbands(clean + 0.1, threshold=0.0), haar_subbands(clean + 0.1))
+    noisy = clean + 0.1 * torch.randn(clean.shape, generator=torch.Generator().manual_seed(1))
+    err_plain = (haar_subbands(noisy) - plain).pow(2).mean()
+    err_shrunk = (denoised_subbands(noisy) - plain).pow(2).mean()
+    assert err_shrunk < 0.5 * err_plain
+    with pytest.raises(ValueError, match="divisible by 8"):
+        denoised_subbands(torch.zeros(1, 3, 20, 24), ll_levels=2)
 
 
 def test_stem_on_subbands_equals_rgb_stem_without_hh():
@@ -93,7 +123,7 @@ def test_kd_lambda_off_ramp():
     assert all(a >= b for a, b in zip(values, values[1:], strict=False))
 
 
-def test_shuffled_order_pairs_different_commands():
+def test_shuffled_order_pairs_different_targets():
     from s2g_bench.student.diagnose import shuffled_order
 
     texts = ["a", "a", "b", "c", "c", "d"]

@@ -126,3 +126,20 @@ def test_training_resumes_where_it_stopped(tmp_path):
     for key in a:
         if key.startswith("model."):
             torch.testing.assert_close(a[key], b[key])
+
+
+def test_camera_noise_evaluation_is_seeded(tmp_path):
+    """Noisy-image scoring is repeatable and differs from the clean images' maps."""
+    from s2g_bench.data.dataset import GraspDataset
+    from s2g_bench.data.generate import DataConfig, generate
+    from s2g_bench.train.evaluate import predict_split
+
+    data = tmp_path / "data"
+    generate(data, DataConfig(samples={"train": 0, "val": 0, "test": 3}), progress=False)
+    torch.manual_seed(0)
+    model = Teacher(TeacherConfig(widths=(4, 8, 8, 16)))
+    ds = GraspDataset(data, "test", model.cfg.crop, model.cfg.map_scale)
+    clean = predict_split(model, ds)
+    severe = predict_split(model, ds, camera_noise="severe")
+    assert (predict_split(model, ds, camera_noise="severe") == severe).all()
+    assert not (clean == severe).all()

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from dataclasses import replace
 from pathlib import Path
 
 
@@ -16,7 +17,11 @@ def _cmd_train(args: argparse.Namespace) -> int:
     from s2g_bench.train.checkpoint import load_checkpoint
     from s2g_bench.train.policy import load_teacher
 
-    model_cfg = StudentConfig(use_dwt=not args.no_dwt)
+    model_cfg = StudentConfig(
+        use_dwt=not args.no_dwt,
+        shrink_threshold=args.shrink_threshold,
+        shrink_ll_levels=args.shrink_ll_levels,
+    )
     cfg = StudentTrainConfig(
         data=str(args.data),
         out=str(args.out),
@@ -52,7 +57,7 @@ def _cmd_train(args: argparse.Namespace) -> int:
             "train": cfg.to_json(),
             "speech_samples": cfg.speech_samples,
             "history": record["history"],
-            "command": " ".join(["s2g-bench", *sys.argv[1:]]),
+            "command": " ".join(["s2g-bench", *(a for a in sys.argv[1:] if a != "--quiet")]),
         }
         export_student(student, Path(args.export), args.teacher, card)
         print(f"exported {args.export}")
@@ -70,6 +75,8 @@ def _cmd_eval(args: argparse.Namespace) -> int:
 
     torch.set_num_threads(args.threads)
     student = load_student(args.policy)
+    if args.no_shrink:  # the paper's plain subbands, same weights (shrinkage has none)
+        student.student_cfg = replace(student.student_cfg, shrink_threshold=0.0)
     card = json.loads((policy_path(args.policy) / "card.json").read_text())
     ds = GraspDataset(args.data, args.split, student.cfg.crop, student.cfg.map_scale, args.limit)
     t_cls = teacher_cls_table(load_teacher(card["teacher"]), ds)
@@ -79,7 +86,9 @@ def _cmd_eval(args: argparse.Namespace) -> int:
         result = evaluate_student(student, ds, t_cls, camera_noise=noise, tokens=tokens)
         results[noise] = result["aggregated"]
         print(json.dumps({"camera_noise": noise, **result["aggregated"]}), flush=True)
-    if args.update_card:
+    if args.update_card and args.no_shrink:
+        update_card(policy_path(args.policy), {f"{args.split}_metrics_no_shrink": results})
+    elif args.update_card:
         command = (
             f"s2g-bench eval-student --policy {args.policy} --split {args.split} "
             f"--camera-noise {' '.join(args.camera_noise)} --threads {args.threads}"
@@ -143,6 +152,10 @@ def add_subcommands(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--kd-hold", type=float, default=0.5, help="share of steps before the ramp")
     p.add_argument("--teacher-mode", default="cached", choices=["online", "cached"])
     p.add_argument("--no-dwt", action="store_true", help="the no-DWT ablation (RGB input)")
+    p.add_argument(
+        "--shrink-threshold", type=float, default=3.0, help="DWT soft threshold / HH sigma (0: off)"
+    )
+    p.add_argument("--shrink-ll-levels", type=int, default=2, help="Haar levels denoising LL")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--threads", type=int, default=2)
     p.add_argument("--export", default=None, help="write the trained part and card here")
@@ -158,6 +171,9 @@ def add_subcommands(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--condition", default=None, help="acoustic condition (default: clean)")
     p.add_argument("--camera-noise", nargs="+", default=["none"], help="none, mild, severe")
     p.add_argument("--threads", type=int, default=2)
+    p.add_argument(
+        "--no-shrink", action="store_true", help="plain LL, LH, HL: no wavelet shrinkage"
+    )
     p.add_argument("--update-card", action="store_true", help="store the figures in card.json")
     p.add_argument("--quiet", action="store_true")
     p.set_defaults(func=_cmd_eval)

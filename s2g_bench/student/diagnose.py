@@ -2,8 +2,9 @@
 
 On a split's samples it compares the teacher's [CLS] (true text) with the student's under three
 variants: without the trained projector (raw Whisper tokens into the fusion), with it on the
-sample's own speech (matched), and with it on another sample's speech of a different command
-(shuffled); it reports mean/std cosine similarity, the share of samples where matched beats
+sample's own speech (matched), and with it on the speech of another sample whose command names
+a different object (shuffled: a rephrasing of the same object's command, "pick up the mug" for
+"grasp the mug", is no mismatch, and its teacher [CLS] is nearly the same); it reports mean/std cosine similarity, the share of samples where matched beats
 shuffled, and the same (matched) per voice and per acoustic condition. It writes ``diagnose.json``
 and three PNGs: the KDE of the three variants, a t-SNE of teacher / unprojected / projected
 embeddings, and one KDE per acoustic condition with a curve per voice.
@@ -26,19 +27,15 @@ from s2g_bench.student.model import Student
 from s2g_bench.student.train import teacher_cls_table
 
 
-def shuffled_order(texts: Sequence[str], seed: int = 0) -> np.ndarray:
-    """A permutation sending each sample to one with a different command (when one exists)."""
+def shuffled_order(keys: Sequence[str], seed: int = 0) -> np.ndarray:
+    """A permutation sending each sample to one with a different key (when one exists)."""
     rng = np.random.default_rng(seed)
-    n = len(texts)
+    n = len(keys)
     order = rng.permutation(n)
     for i in range(n):
-        if texts[order[i]] == texts[i]:
+        if keys[order[i]] == keys[i]:
             for j in rng.permutation(n):
-                if (
-                    texts[j] != texts[i]
-                    and texts[order[j]] != texts[j]
-                    and texts[order[i]] != texts[j]
-                ):
+                if keys[j] != keys[i] and keys[order[j]] != keys[j] and keys[order[i]] != keys[j]:
                     order[i], order[j] = order[j], order[i]
                     break
     return order
@@ -73,7 +70,7 @@ def diagnose(
     out.mkdir(parents=True, exist_ok=True)
     t_cls = teacher_cls_table(teacher, ds, progress)
     tokens = sample_tokens(student, ds, progress=progress)
-    order = shuffled_order([s["instruction"] for s in ds.samples])
+    order = shuffled_order([s["target"] for s in ds.samples])
     raw = student_outputs(student, ds, tokens, use_projector=False)["cls"]
     matched = student_outputs(student, ds, tokens)["cls"]
     shuffled = student_outputs(student, ds, tokens[torch.from_numpy(order)])["cls"]

@@ -4,8 +4,10 @@ Speech path: frozen Whisper tiny.en -> [SUMMARY] + K [UTTER] tokens (B, K + 1, 3
 :mod:`s2g_bench.speech.whisper_encoder`) -> :class:`Projector` (an MLP with a skip) -> the
 teacher's fusion in place of the MiniLM text tokens -> the student's [CLS], injected as the
 teacher injects its own. Image path (``use_dwt``): the crop's Haar LL, LH and HL subbands (9
-channels at half resolution, HH discarded) into a stride-1 first convolution initialised to
-match the teacher's stride-2 RGB one (:func:`~s2g_bench.student.dwt.stem_from_rgb`).
+channels at half resolution, HH discarded), after parameter-free wavelet shrinkage whose noise
+level comes from HH (:func:`~s2g_bench.student.dwt.denoised_subbands`; exactly the identity on
+clean renders), into a stride-1 first convolution initialised to match the teacher's stride-2
+RGB one (:func:`~s2g_bench.student.dwt.stem_from_rgb`).
 
 Trained: the projector and the first ``trained_stages`` encoder stages. Frozen: the rest of the
 encoder, the fusion, the FiLM injections, the decoder and the grasp head (the paper keeps the
@@ -29,7 +31,7 @@ from torch import nn
 from s2g_bench.errors import ConfigError
 from s2g_bench.models.fusion import TOKEN_DIM
 from s2g_bench.models.teacher import Teacher, TeacherConfig
-from s2g_bench.student.dwt import KEPT, haar_subbands, stem_from_rgb
+from s2g_bench.student.dwt import KEPT, denoised_subbands, stem_from_rgb
 
 
 @dataclass(frozen=True)
@@ -41,18 +43,25 @@ class StudentConfig:
         k_utter: [UTTER] tokens after the [SUMMARY] token.
         projector_hidden: Hidden width of the projector's MLP.
         trained_stages: Encoder stages trained (1: the first convolution; 2: and the next stage).
+        shrink_threshold: Wavelet shrinkage of the subbands, in units of the HH noise level
+            (0: off, the paper's plain LL, LH, HL); see :mod:`~s2g_bench.student.dwt`.
+        shrink_ll_levels: Further Haar levels through which LL is denoised.
     """
 
     use_dwt: bool = True
     k_utter: int = 8
     projector_hidden: int = 768
     trained_stages: int = 2
+    shrink_threshold: float = 3.0
+    shrink_ll_levels: int = 2
 
     def __post_init__(self) -> None:
         if not 0 <= self.trained_stages <= 4:
             raise ConfigError(f"trained_stages must be 0-4, got {self.trained_stages}")
         if self.k_utter < 1 or self.projector_hidden < 1:
             raise ConfigError("k_utter and projector_hidden must be >= 1")
+        if self.shrink_threshold < 0 or self.shrink_ll_levels < 0:
+            raise ConfigError("shrink_threshold and shrink_ll_levels must be >= 0")
 
     def to_json(self) -> dict:
         return asdict(self)
@@ -137,7 +146,10 @@ class Student(Teacher):
     def preprocess(self, images: torch.Tensor) -> torch.Tensor:
         """(B, 3, 224, 224) -> the centred crop (B, 3, h, w), or its subbands (B, 9, h/2, w/2)."""
         x = super().preprocess(images)
-        return haar_subbands(x) if self.student_cfg.use_dwt else x
+        cfg = self.student_cfg
+        if not cfg.use_dwt:
+            return x
+        return denoised_subbands(x, cfg.shrink_threshold, cfg.shrink_ll_levels)
 
     def project(self, speech: torch.Tensor, use_projector: bool = True) -> torch.Tensor:
         """(B, K + 1, 384) Whisper tokens -> pseudo-text tokens (raw ones without projector)."""

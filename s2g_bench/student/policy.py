@@ -65,6 +65,7 @@ def export_student(student: Student, folder: Path, teacher: str, card: dict[str,
         {
             **card,
             "kind": "student",
+            "modality": "speech",
             "teacher": teacher,
             "teacher_sha256": teacher_card["weights_sha256"],
             "student": student.student_cfg.to_json(),
@@ -77,6 +78,27 @@ def export_student(student: Student, folder: Path, teacher: str, card: dict[str,
 
 def _f(x: Any) -> str:
     return f"{x:.3f}" if isinstance(x, float) else str(x)
+
+
+NOISE_ORDER = ("none", "mild", "severe")
+
+
+def _front_end(s: dict[str, Any]) -> str:
+    if not s["use_dwt"]:
+        return "RGB (no DWT)"
+    shrink = s.get("shrink_threshold", 0.0)
+    if not shrink:
+        return "Haar LL, LH, HL subbands (HH discarded)"
+    return (
+        f"Haar LL, LH, HL subbands (HH discarded), soft-thresholded at {shrink:g} x the HH noise "
+        f"level, LL through {s.get('shrink_ll_levels', 0)} more levels"
+    )
+
+
+def _by_noise(metrics: dict[str, Any]) -> list[tuple[str, Any]]:
+    return sorted(
+        metrics.items(), key=lambda kv: NOISE_ORDER.index(kv[0]) if kv[0] in NOISE_ORDER else 9
+    )
 
 
 def render_student_readme(card: dict[str, Any]) -> str:
@@ -92,7 +114,7 @@ def render_student_readme(card: dict[str, Any]) -> str:
         f"Teacher `{card['teacher']}` (weights {card['teacher_sha256'][:12]}), frozen except the "
         f"first {s['trained_stages']} encoder stages; Whisper tiny.en tokens ([SUMMARY] + "
         f"{s['k_utter']} [UTTER]) through an MLP projector with a skip (hidden "
-        f"{s['projector_hidden']}) into the teacher's fusion; DWT front end: {s['use_dwt']}. "
+        f"{s['projector_hidden']}) into the teacher's fusion; image branch: {_front_end(s)}. "
         f"{card['trained_parameters']:,} trained parameters, stored in `model.safetensors`.",
         "",
         "## Training",
@@ -122,9 +144,14 @@ def render_student_readme(card: dict[str, Any]) -> str:
             "| camera noise | S | U | H | cosine to teacher [CLS] |",
             "|---|---|---|---|---|",
         ]
-        for noise, m in card["test_metrics"].items():
+        for noise, m in _by_noise(card["test_metrics"]):
             lines.append(
                 f"| {noise} | {_f(m['S'])} | {_f(m['U'])} | {_f(m['H'])} | {_f(m.get('cos_mean'))} |"
+            )
+        for noise, m in _by_noise(card.get("test_metrics_no_shrink", {})):
+            lines.append(
+                f"| {noise}, plain subbands (`--no-shrink`) | {_f(m['S'])} | {_f(m['U'])} | "
+                f"{_f(m['H'])} | {_f(m.get('cos_mean'))} |"
             )
         lines += ["", "```", card.get("eval_command", ""), "```"]
     return "\n".join(lines) + "\n"

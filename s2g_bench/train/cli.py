@@ -65,6 +65,10 @@ def _cmd_eval(args: argparse.Namespace) -> int:
     ds = GraspDataset(args.data, args.split, model.cfg.crop, model.cfg.map_scale)
     result = evaluate_model(model, ds, progress=not args.quiet)
     print(json.dumps(result["aggregated"]))
+    noisy = {}
+    for noise in args.camera_noise:
+        noisy[noise] = evaluate_model(model, ds, camera_noise=noise)["aggregated"]
+        print(json.dumps({"camera_noise": noise, **noisy[noise]}), flush=True)
     if args.out:
         Path(args.out).parent.mkdir(parents=True, exist_ok=True)
         Path(args.out).write_text(json.dumps(result, indent=1) + "\n")
@@ -74,11 +78,12 @@ def _cmd_eval(args: argparse.Namespace) -> int:
         command = (
             f"s2g-bench eval-teacher --policy {args.policy} --split {args.split} "
             f"--threads {args.threads}"
+            + (f" --camera-noise {' '.join(args.camera_noise)}" if args.camera_noise else "")
         )
-        update_card(
-            policy_path(args.policy),
-            {f"{args.split}_metrics": result["aggregated"], "eval_command": command},
-        )
+        fields = {f"{args.split}_metrics": result["aggregated"], "eval_command": command}
+        if noisy:
+            fields[f"{args.split}_metrics_camera_noise"] = noisy
+        update_card(policy_path(args.policy), fields)
     return 0
 
 
@@ -107,6 +112,13 @@ def add_subcommands(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--split", default="test", choices=["train", "val", "test"])
     p.add_argument("--threads", type=int, default=2)
     p.add_argument("--out", default=None, help="write per-sample results (JSON) here")
+    p.add_argument(
+        "--camera-noise",
+        nargs="*",
+        default=[],
+        choices=["mild", "severe"],
+        help="also score under these seeded camera-noise levels",
+    )
     p.add_argument("--update-card", action="store_true", help="store the figures in card.json")
     p.add_argument("--quiet", action="store_true")
     p.set_defaults(func=_cmd_eval)

@@ -27,10 +27,14 @@ def predict_split(
     batch_size: int = 32,
     progress: bool = False,
     indices: list[int] | None = None,
+    camera_noise: str | None = None,
 ) -> np.ndarray:
     """Top-1 rectangles (N, 5) for every sample (or only ``indices``; other rows stay 0), with
-    each sample's own instructions or ``instructions`` (one per sample of ``ds``)."""
+    each sample's own instructions or ``instructions`` (one per sample of ``ds``), on images
+    with seeded ``camera_noise`` (a preset name; the same pixels the students see)."""
     from tqdm import tqdm
+
+    from s2g_bench.sim.camera_noise import noisy_images
 
     model.eval()
     preds = np.zeros((len(ds), 5), np.float32)
@@ -45,14 +49,17 @@ def predict_split(
         idx = batch["index"].numpy()
         texts = batch["instructions"] if instructions is None else [instructions[i] for i in idx]
         tokens, mask = model.text_tokens(texts)
-        maps = model(batch["images"], tokens, mask, image_index=batch["image_index"])["maps"]
+        images = noisy_images(batch["images"], camera_noise, batch["scene_seeds"])
+        maps = model(images, tokens, mask, image_index=batch["image_index"])["maps"]
         preds[idx] = maps_to_image_rects(maps.numpy(), model.cfg)
     return preds
 
 
-def evaluate_model(model: Teacher, ds: GraspDataset, progress: bool = False) -> dict[str, Any]:
-    """Per-sample results and S / U / H of ``model`` on ``ds``."""
-    preds = predict_split(model, ds, progress=progress)
+def evaluate_model(
+    model: Teacher, ds: GraspDataset, progress: bool = False, camera_noise: str | None = None
+) -> dict[str, Any]:
+    """Per-sample results and S / U / H of ``model`` on ``ds`` (with seeded ``camera_noise``)."""
+    preds = predict_split(model, ds, progress=progress, camera_noise=camera_noise)
     rows = []
     for i, s in enumerate(ds.samples):
         ok = grasp_success(preds[i], ds.target_rects(i))

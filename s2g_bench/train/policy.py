@@ -121,11 +121,13 @@ def render_readme(card: dict[str, Any]) -> str:
             "|---|---|---|---|---|",
             f"| {_fmt(tm['S'])} | {_fmt(tm['U'])} | {_fmt(tm['H'])} | {tm['n_seen']} | "
             f"{tm['n_unseen']} |",
-            "",
-            "```",
-            card.get("eval_command", ""),
-            "```",
         ]
+        for noise, nm in card.get("test_metrics_camera_noise", {}).items():
+            lines.append(
+                f"| {_fmt(nm['S'])} | {_fmt(nm['U'])} | {_fmt(nm['H'])} | {nm['n_seen']} | "
+                f"{nm['n_unseen']} | ({noise} camera noise)"
+            )
+        lines += ["", "```", card.get("eval_command", ""), "```"]
     if "language_controls" in card:
         lc = card["language_controls"]
         lines += [
