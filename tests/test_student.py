@@ -224,3 +224,24 @@ def test_export_load_and_refusals(tiny_setup):
     (bad / "card.json").write_text(json.dumps(card))
     with pytest.raises(CheckpointError, match="retrain"):
         load_student(bad)
+
+
+def test_diagnose_writes_its_figures(tiny_setup, tmp_path):
+    from s2g_bench.data.dataset import GraspDataset
+    from s2g_bench.student.diagnose import diagnose
+    from s2g_bench.train.policy import load_teacher
+
+    teacher = load_teacher(tiny_setup / "teacher")
+    student = Student.from_teacher(teacher, StudentConfig())
+    ds = GraspDataset(tiny_setup / "data", "train", teacher.cfg.crop, teacher.cfg.map_scale)
+    result = diagnose(student, teacher, ds, tmp_path, ["joe_deep"], ["babble"], 4, progress=False)
+    saved = json.loads((tmp_path / "diagnose.json").read_text())
+    assert saved["samples"] == len(ds) == 8
+    assert 0.0 <= saved["matched_beats_shuffled"] <= 1.0
+    assert set(saved["by_category_split"]) == {"seen"}
+    assert (
+        result["worst_cell"]["voice"] == "joe_deep"
+        and saved["grid"]["joe_deep"]["babble"]["n"] == 4
+    )
+    for name in ("kde.png", "tsne.png", "kde_voices_conditions.png"):
+        assert (tmp_path / name).stat().st_size > 1000

@@ -5,7 +5,7 @@ variants: without the trained projector (raw Whisper tokens into the fusion), wi
 sample's own speech (matched), and with it on the speech of another sample whose command names
 a different object (shuffled: a rephrasing of the same object's command, "pick up the mug" for
 "grasp the mug", is no mismatch, and its teacher [CLS] is nearly the same); it reports mean/std cosine similarity, the share of samples where matched beats
-shuffled, and the same (matched) per voice and per acoustic condition. It writes ``diagnose.json``
+shuffled (also per seen / unseen category), and the same (matched) per voice and per acoustic condition. It writes ``diagnose.json``
 and three PNGs: the KDE of the three variants, a t-SNE of teacher / unprojected / projected
 embeddings, and one KDE per acoustic condition with a curve per voice.
 """
@@ -92,6 +92,19 @@ def diagnose(
             np.mean(cos["unprojected"] > _cos(raw_shuffled, t_cls))
         ),
     }
+    splits = np.array([s["category_split"] for s in ds.samples])
+    result["by_category_split"] = {
+        name: {
+            "samples": int((splits == name).sum()),
+            "matched_mean": float(cos["matched"][splits == name].mean()),
+            "shuffled_mean": float(cos["shuffled"][splits == name].mean()),
+            "matched_beats_shuffled": float(
+                np.mean(cos["matched"][splits == name] > cos["shuffled"][splits == name])
+            ),
+        }
+        for name in ("seen", "unseen")
+        if (splits == name).any()
+    }
 
     grid: dict[str, dict[str, dict[str, float]]] = {}
     sub = GraspDataset(ds.root, ds.split, ds.crop, ds.map_scale, grid_limit)
@@ -151,7 +164,9 @@ def _plots(
 
     n = min(300, len(teacher))
     pts = np.concatenate([teacher[:n], raw[:n], matched[:n]])
-    emb = TSNE(n_components=2, perplexity=30, init="pca", random_state=0).fit_transform(pts)
+    emb = TSNE(
+        n_components=2, perplexity=min(30.0, (len(pts) - 1) / 3), init="pca", random_state=0
+    ).fit_transform(pts)
     fig, ax = plt.subplots(figsize=(4.5, 4.5))
     for k, (name, color) in enumerate(
         [("teacher", "tab:green"), ("unprojected", "gray"), ("projected", "tab:blue")]
