@@ -117,15 +117,14 @@ def render_readme(card: dict[str, Any]) -> str:
             "",
             "## Test split (top-1, IoU > 0.25 and angle within 30 degrees)",
             "",
-            "| S | U | H | n seen | n unseen |",
-            "|---|---|---|---|---|",
-            f"| {_fmt(tm['S'])} | {_fmt(tm['U'])} | {_fmt(tm['H'])} | {tm['n_seen']} | "
-            f"{tm['n_unseen']} |",
+            "| camera noise | S | U | H | n seen | n unseen |",
+            "|---|---|---|---|---|---|",
         ]
-        for noise, nm in card.get("test_metrics_camera_noise", {}).items():
+        rows = {"none": tm, **card.get("test_metrics_camera_noise", {})}
+        for noise, nm in rows.items():
             lines.append(
-                f"| {_fmt(nm['S'])} | {_fmt(nm['U'])} | {_fmt(nm['H'])} | {nm['n_seen']} | "
-                f"{nm['n_unseen']} | ({noise} camera noise)"
+                f"| {noise} | {_fmt(nm['S'])} | {_fmt(nm['U'])} | {_fmt(nm['H'])} | "
+                f"{nm['n_seen']} | {nm['n_unseen']} |"
             )
         lines += ["", "```", card.get("eval_command", ""), "```"]
     if "language_controls" in card:
