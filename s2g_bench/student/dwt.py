@@ -102,13 +102,13 @@ def denoised_subbands(x: torch.Tensor, threshold: float = 3.0, ll_levels: int = 
         (B, 3C, H/2, W/2), exactly :func:`haar_subbands` ``(x)`` where the noise level is 0.
     """
     b, c, h, w = x.shape
-    step = 2 ** (ll_levels + 1)
-    if h % step or w % step:
-        raise ValueError(f"{ll_levels} LL levels need sizes divisible by {step}, got {h}x{w}")
     ll, lh, hl, hh = haar_subbands(x, ("LL", "LH", "HL", "HH")).split(c, dim=1)
     plain = torch.cat([ll, lh, hl], 1)
     if threshold <= 0:
         return plain
+    step = 2 ** (ll_levels + 1)
+    if h % step or w % step:
+        raise ValueError(f"{ll_levels} LL levels need sizes divisible by {step}, got {h}x{w}")
     sigma = noise_sigma(hh)
     tau = threshold * sigma
     shrunk = torch.cat(
