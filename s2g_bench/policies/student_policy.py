@@ -11,12 +11,11 @@ import time
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 import torch
 
 from s2g_bench.errors import ConfigError
 from s2g_bench.policies.base import GraspPolicy, PolicyInput, PolicyOutput, elapsed_ms
-from s2g_bench.policies.teacher_policies import IMAGE_SIZE
+from s2g_bench.policies.teacher_policies import image_batch
 
 
 class StudentPolicy(GraspPolicy):
@@ -33,16 +32,10 @@ class StudentPolicy(GraspPolicy):
 
         if inp.speech is None:
             raise ConfigError(f"policy {self.name!r} listens to speech but got none")
-        if inp.image.shape != (IMAGE_SIZE, IMAGE_SIZE, 3):
-            raise ConfigError(
-                f"policy {self.name!r} needs a {IMAGE_SIZE}x{IMAGE_SIZE} RGB image, got "
-                f"{inp.image.shape}; evaluate it at resolution {IMAGE_SIZE}"
-            )
         encoder = get_encoder(self.student.student_cfg.k_utter)
         start = time.perf_counter()
         tokens = encoder(inp.speech, inp.sample_rate)[None]  # (1, K + 1, 384)
-        image = torch.from_numpy(np.ascontiguousarray(inp.image)).permute(2, 0, 1)[None]
-        feats = self.student.encode_image(image)
+        feats = self.student.encode_image(image_batch(self.name, inp.image))
         cls = self.student.speech_cls(feats, tokens)
         cls_ms = elapsed_ms(start)
         maps = self.student.decode(feats, cls).numpy()

@@ -52,6 +52,16 @@ def _teacher(name: str):
     return load_teacher(name)
 
 
+def image_batch(policy: str, image: np.ndarray) -> torch.Tensor:
+    """(1, 3, 224, 224) uint8 tensor of a (224, 224, 3) image; ConfigError for another size."""
+    if image.shape != (IMAGE_SIZE, IMAGE_SIZE, 3):
+        raise ConfigError(
+            f"policy {policy!r} needs a {IMAGE_SIZE}x{IMAGE_SIZE} RGB image, got "
+            f"{image.shape}; evaluate it at resolution {IMAGE_SIZE}"
+        )
+    return torch.from_numpy(np.ascontiguousarray(image)).permute(2, 0, 1)[None]
+
+
 class TeacherPolicy(GraspPolicy):
     """The teacher on the true text (``asr=None``) or on an ASR's transcript.
 
@@ -86,18 +96,13 @@ class TeacherPolicy(GraspPolicy):
     def act(self, inp: PolicyInput) -> PolicyOutput:
         from s2g_bench.models.postprocess import maps_to_image_rects
 
-        if inp.image.shape != (IMAGE_SIZE, IMAGE_SIZE, 3):
-            raise ConfigError(
-                f"policy {self.name!r} needs a {IMAGE_SIZE}x{IMAGE_SIZE} RGB image, got "
-                f"{inp.image.shape}; evaluate it at resolution {IMAGE_SIZE}"
-            )
+        image_batch(self.name, inp.image)  # check the image before paying for the ASR
         asr_ms, transcript = 0.0, None
         if self.asr is not None:
             transcript, asr_ms = self._transcribe(inp.speech, inp.sample_rate)
         start = time.perf_counter()  # after the ASR, whose time is counted in asr_ms
         command = sub_command(inp.instruction if transcript is None else transcript, inp.step)
-        image = torch.from_numpy(np.ascontiguousarray(inp.image)).permute(2, 0, 1)[None]
-        feats = self.teacher.encode_image(image)
+        feats = self.teacher.encode_image(image_batch(self.name, inp.image))
         # One text a call: batching texts pads them, which shifts MiniLM's features a little.
         tokens, mask = self.teacher.text_tokens([command])
         cls = self.teacher.encode_cls(feats, tokens, mask)
