@@ -245,3 +245,36 @@ def test_diagnose_writes_its_figures(tiny_setup, tmp_path):
     )
     for name in ("kde.png", "tsne.png", "kde_voices_conditions.png"):
         assert (tmp_path / name).stat().st_size > 1000
+
+
+def test_vocabulary_names_no_category_and_lists_are_prefixes(tmp_path):
+    from s2g_bench.speech.commands import load_categories, words
+    from s2g_bench.student.vocabulary import load_vocabulary, vocabulary_speech
+
+    names = load_vocabulary()
+    said = {" ".join(words(p)) for c in load_categories() for p in c.phrases}
+    assert len(names) > 200
+    for name in names:  # no category phrase, seen or unseen, as whole words
+        padded = f" {' '.join(words(name))} "
+        assert not any(f" {p} " in padded for p in said), name
+    path = tmp_path / "v.txt"
+    path.write_text("# comment\nhoney jar\nwhisk  # inline\n\n")
+    assert load_vocabulary(path) == ("whisk",)
+    path.write_text("jar\nsalt shaker\n")
+    with pytest.raises(ConfigError, match="no object name"):
+        load_vocabulary(path)
+    long, short = vocabulary_speech(20, "joe", 3), vocabulary_speech(5, "joe", 3)
+    assert long[:5] == short and long != vocabulary_speech(20, "joe", 4)
+    assert all(r["voice"] == "joe" and r["condition"] == "clean" for r in long)
+
+
+def test_speed_perturbation_changes_length_and_repeats():
+    from s2g_bench.student.speech_data import augmented, speed_perturbed
+
+    clip = np.sin(np.linspace(0, 400, 16000)).astype(np.float32)
+    assert len(speed_perturbed(clip, 1.1)) == pytest.approx(16000 / 1.1, abs=2)
+    assert len(speed_perturbed(clip, 0.9)) == pytest.approx(16000 / 0.9, abs=2)
+    a, b = augmented(clip, 7, p_clean=1.0, speed=0.1), augmented(clip, 7, p_clean=1.0, speed=0.1)
+    np.testing.assert_array_equal(a, b)
+    assert 16000 / 1.1 - 2 <= len(a) <= 16000 / 0.9 + 2
+    np.testing.assert_array_equal(augmented(clip, 7, p_clean=1.0), clip)

@@ -35,6 +35,8 @@ def _cmd_train(args: argparse.Namespace) -> int:
         kd_weight=args.kd_weight,
         kd_hold=args.kd_hold,
         teacher_mode=args.teacher_mode,
+        speed_perturb=args.speed_perturb,
+        vocabulary_share=args.vocabulary_share,
         seed=args.seed,
         threads=args.threads,
     )
@@ -56,6 +58,7 @@ def _cmd_train(args: argparse.Namespace) -> int:
             "data": load_data_config(args.data).to_json(),
             "train": cfg.to_json(),
             "speech_samples": cfg.speech_samples,
+            "vocabulary_samples": cfg.vocabulary_samples,
             "history": record["history"],
             "command": " ".join(["s2g-bench", *(a for a in sys.argv[1:] if a != "--quiet")]),
         }
@@ -151,6 +154,10 @@ def add_subcommands(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--kd-weight", type=float, default=10.0, help="lambda_KD before the off-ramp")
     p.add_argument("--kd-hold", type=float, default=0.5, help="share of steps before the ramp")
     p.add_argument("--teacher-mode", default="cached", choices=["online", "cached"])
+    p.add_argument("--speed-perturb", type=float, default=0.1, help="clip speed in 1 +- s")
+    p.add_argument(
+        "--vocabulary-share", type=float, default=0.5, help="KD-only commands per speech sample"
+    )
     p.add_argument("--no-dwt", action="store_true", help="the no-DWT ablation (RGB input)")
     p.add_argument(
         "--shrink-threshold", type=float, default=3.0, help="DWT soft threshold / HH sigma (0: off)"

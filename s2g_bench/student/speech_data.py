@@ -4,7 +4,7 @@ A generated sample carries a speech reference (text, voice ``joe``, seed, condit
 :func:`sample_speech` speaks it (or the same text in another voice and condition, from the same
 seed), and :func:`ensure_speech` synthesises a split's clean clips into the on-disk cache before
 a run, so training time is not spent in the TTS. :func:`augmented` is the training-time
-augmentation, seeded per (run seed, epoch, sample).
+augmentation (speed perturbation, then a noisy condition), seeded per (run seed, epoch, sample).
 """
 
 from __future__ import annotations
@@ -14,6 +14,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from s2g_bench.speech.acoustics import Augmenter
+from s2g_bench.speech.audio import SAMPLE_RATE, resample
 from s2g_bench.speech.cache import stable_seed
 from s2g_bench.speech.speak import speak_command
 
@@ -49,6 +50,18 @@ def ensure_speech(
         voice_bank.synthesize(ref["text"], v or ref["voice"], seed=ref["seed"])
 
 
-def augmented(clip: np.ndarray, seed: int, p_clean: float = 0.2) -> np.ndarray:
-    """A training copy of ``clip`` in a random noisy condition (or clean with ``p_clean``)."""
-    return Augmenter(p_clean=p_clean, seed=seed)(clip)
+def speed_perturbed(clip: np.ndarray, factor: float) -> np.ndarray:
+    """``clip`` played ``factor`` times faster (tempo and pitch together, as Kaldi's 3-way
+    speed perturbation does), by resampling; ``factor`` is rounded to 0.01."""
+    rate = int(round(factor * 100)) * SAMPLE_RATE // 100
+    return resample(clip, rate, SAMPLE_RATE)
+
+
+def augmented(clip: np.ndarray, seed: int, p_clean: float = 0.2, speed: float = 0.0) -> np.ndarray:
+    """A training copy of ``clip``: speed-perturbed by a factor drawn in [1 - speed, 1 + speed]
+    (against unheard speakers' rates and pitches), then in a random noisy condition (or clean
+    with ``p_clean``)."""
+    rng = np.random.default_rng(seed)
+    if speed > 0:
+        clip = speed_perturbed(clip, float(rng.uniform(1.0 - speed, 1.0 + speed)))
+    return Augmenter(p_clean=p_clean, seed=int(rng.integers(2**63)))(clip)

@@ -1,7 +1,12 @@
 """Training the student: L_grasp + lambda_KD * (1 - cos(student [CLS], teacher [CLS])).
 
-The student hears the training voice only, each clip put through a random noisy condition on
-the fly (:func:`~s2g_bench.student.speech_data.augmented`, seeded per (seed, epoch, sample)).
+The student hears the training voice only, each clip speed-perturbed and put through a random
+noisy condition on the fly (:func:`~s2g_bench.student.speech_data.augmented`, seeded per (seed,
+epoch, sample)). Besides the grasp samples' commands it hears KD-only commands naming other
+everyday objects (:mod:`~s2g_bench.student.vocabulary`; ``vocabulary_share`` of them per speech
+sample): command ``v`` is paired with train sample ``v``'s image, rides in that sample's batch,
+and adds its [CLS] term to L_KD (no grasp label), so the projector learns object names in
+general rather than only the seen categories'.
 lambda_KD follows an off-ramp: ``kd_weight`` for the first ``kd_hold`` of the steps, then a
 linear fall to 0 at the last step, so alignment leads and the grasp loss finishes.
 
@@ -31,6 +36,7 @@ from s2g_bench.errors import ConfigError
 from s2g_bench.speech.cache import stable_seed
 from s2g_bench.student.model import Student, StudentConfig, speech_tokens
 from s2g_bench.student.speech_data import augmented, ensure_speech, sample_speech
+from s2g_bench.student.vocabulary import vocabulary_speech
 from s2g_bench.train.checkpoint import latest_checkpoint, load_checkpoint, save_checkpoint
 from s2g_bench.train.teacher import _lr_at, map_loss
 
@@ -57,6 +63,8 @@ class StudentTrainConfig:
         kd_hold: Share of the steps at ``kd_weight`` before the linear fall to 0.
         teacher_mode: ``"online"`` or ``"cached"``.
         p_clean: Probability that a training clip stays clean.
+        speed_perturb: Training clips play at a speed drawn in [1 - s, 1 + s] (0: off).
+        vocabulary_share: KD-only vocabulary commands per speech sample (0 to 1).
         seed: Initialisation, batch-order and augmentation seed.
         threads: torch CPU threads.
         val_limit: Val samples scored after each epoch (clean speech).
@@ -76,6 +84,8 @@ class StudentTrainConfig:
     kd_hold: float = 0.5
     teacher_mode: str = "cached"
     p_clean: float = 0.2
+    speed_perturb: float = 0.1
+    vocabulary_share: float = 0.5
     seed: int = 0
     threads: int = 2
     val_limit: int = 300
@@ -87,8 +97,17 @@ class StudentTrainConfig:
             )
         if self.epochs < 1 or self.speech_samples < 1:
             raise ConfigError("epochs and speech_samples must be >= 1")
+        if not 0.0 <= self.vocabulary_share <= 1.0:
+            raise ConfigError(f"vocabulary_share must be in [0, 1], got {self.vocabulary_share}")
+        if not 0.0 <= self.speed_perturb < 0.5:
+            raise ConfigError(f"speed_perturb must be in [0, 0.5), got {self.speed_perturb}")
         if not 0.0 <= self.kd_hold <= 1.0:
             raise ConfigError(f"kd_hold must be in [0, 1], got {self.kd_hold}")
+
+    @property
+    def vocabulary_samples(self) -> int:
+        """KD-only vocabulary commands (the first of :func:`vocabulary_speech`'s list)."""
+        return int(round(self.vocabulary_share * self.speech_samples))
 
     def to_json(self) -> dict[str, Any]:
         d = asdict(self)
@@ -120,16 +139,19 @@ def teacher_cls(
 
 
 def teacher_cls_table(
-    teacher: torch.nn.Module, ds: GraspDataset, progress: bool = False
+    teacher: torch.nn.Module,
+    ds: GraspDataset,
+    progress: bool = False,
+    texts: list[str] | None = None,
 ) -> torch.Tensor:
-    """(len(ds), 384) the teacher's [CLS] of every sample (its own image and instruction)."""
+    """(len(ds), 384) the teacher's [CLS] of every sample's image with its own instruction
+    (or with ``texts[i]`` for sample ``i``)."""
     from tqdm import tqdm
 
     table = torch.zeros(len(ds), 384)
     for batch in tqdm(make_loader(ds, 64, seed=None), desc="teacher [CLS]", disable=not progress):
-        table[batch["index"]] = teacher_cls(
-            teacher, batch["images"], batch["instructions"], batch["image_index"]
-        )
+        said = batch["instructions"] if texts is None else [texts[i] for i in batch["index"]]
+        table[batch["index"]] = teacher_cls(teacher, batch["images"], said, batch["image_index"])
     return table
 
 
@@ -173,12 +195,20 @@ def train_student(cfg: StudentTrainConfig, progress: bool = True) -> Path:
             f"{cfg.data} has {len(train)} train samples, fewer than {cfg.speech_samples}"
         )
     val = GraspDataset(cfg.data, "val", crop, scale, cfg.val_limit)
-    ensure_speech(train.samples + val.samples, progress=progress)
+    n_vocab = cfg.vocabulary_samples
+    vocab = vocabulary_speech(n_vocab, train.samples[0]["speech"]["voice"], cfg.seed)
+    vocab_texts = [v["text"] for v in vocab]
+    ensure_speech(train.samples + val.samples + [{"speech": v} for v in vocab], progress=progress)
     val_teacher = teacher_cls_table(teacher, val)
     t_setup = time.time()
-    table = teacher_cls_table(teacher, train, progress) if cfg.teacher_mode == "cached" else None
-    if table is not None:
-        del teacher  # the cached mode keeps only the table
+    table = vocab_table = None
+    if cfg.teacher_mode == "cached":
+        table = teacher_cls_table(teacher, train, progress)
+        vocab_table = torch.zeros(0, 384)
+        if n_vocab:
+            vocab_ds = GraspDataset(cfg.data, "train", crop, scale, n_vocab)
+            vocab_table = teacher_cls_table(teacher, vocab_ds, progress, vocab_texts)
+        del teacher  # the cached mode keeps only the tables
     setup_seconds = time.time() - t_setup
     steps_per_epoch = len(list(make_loader(train, cfg.batch_size, 0).batch_sampler))
     total = steps_per_epoch * cfg.epochs
@@ -192,22 +222,42 @@ def train_student(cfg: StudentTrainConfig, progress: bool = True) -> Path:
             for group in optimizer.param_groups:
                 group["lr"] = _lr_at(step, total, cfg.lr) * group["lr_scale"]
             idx = batch["index"].tolist()
+            heard = [j for j, i in enumerate(idx) if i < n_vocab]  # items with a vocab command
+            vocab_ids = batch["index"][heard]
             clips = [
                 augmented(
-                    sample_speech(train.samples[i]), stable_seed(cfg.seed, epoch, i), cfg.p_clean
+                    sample_speech(train.samples[i]),
+                    stable_seed(cfg.seed, epoch, i),
+                    cfg.p_clean,
+                    cfg.speed_perturb,
                 )
                 for i in idx
+            ] + [
+                augmented(
+                    sample_speech({"speech": vocab[v]}),
+                    stable_seed(cfg.seed, epoch, "vocabulary", v),
+                    cfg.p_clean,
+                    cfg.speed_perturb,
+                )
+                for v in vocab_ids.tolist()
             ]
             tokens = speech_tokens(clips, cfg.model.k_utter)
+            image_index = batch["image_index"]
+            vocab_index = image_index[heard]
             if table is not None:
-                target_cls = table[batch["index"]]
+                target_cls = torch.cat([table[batch["index"]], vocab_table[vocab_ids]])
             else:
+                said = list(batch["instructions"]) + [vocab_texts[v] for v in vocab_ids.tolist()]
                 target_cls = teacher_cls(
-                    teacher, batch["images"], batch["instructions"], batch["image_index"]
+                    teacher, batch["images"], said, torch.cat([image_index, vocab_index])
                 )
-            out_ = student.forward_speech(batch["images"], tokens, batch["image_index"])
-            grasp = map_loss(out_["maps"], batch["maps"])
-            kd = (1.0 - F.cosine_similarity(out_["cls"], target_cls, dim=-1)).mean()
+            feats = student.encode_image(batch["images"])
+            cls = student.speech_cls(
+                [f[torch.cat([image_index, vocab_index])] for f in feats], tokens
+            )
+            maps = student.decode([f[image_index] for f in feats], cls[: len(idx)])
+            grasp = map_loss(maps, batch["maps"])
+            kd = (1.0 - F.cosine_similarity(cls, target_cls, dim=-1)).mean()
             lam = kd_lambda(step, total, cfg.kd_weight, cfg.kd_hold)
             loss = grasp + lam * kd
             optimizer.zero_grad(set_to_none=True)
