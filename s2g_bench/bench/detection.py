@@ -1,7 +1,7 @@
 """Detection: the rectangle metric on the dataset's test split, every policy on each item.
 
 Item ``i`` is test sample ``i``: its image (with the condition's camera noise, drawn from
-(suite seed, re-run, i)), its instruction, and its command spoken by the condition's voice in
+(scene seed, re-run) as ``eval-teacher`` and ``eval-student`` draw it), its instruction, and its command spoken by the condition's voice in
 its room with a seed from (suite seed, re-run, the sample's speech seed). A miss is
 ``wrong_object`` when the rectangle would succeed on another object of the scene, else
 ``missed``.
@@ -20,7 +20,7 @@ from s2g_bench.policies.base import PolicyInput
 
 def run_detection(worker: Worker, unit: Unit) -> list[dict[str, Any]]:
     """Rows of every (item, condition, policy) of a detection unit."""
-    from s2g_bench.sim.camera_noise import resolve_camera_noise
+    from s2g_bench.sim.camera_noise import noise_rng, resolve_camera_noise
 
     ds, seed, rows = worker.dataset, worker.suite.seed, []
     for i in unit.items:
@@ -29,11 +29,13 @@ def run_detection(worker: Worker, unit: Unit) -> list[dict[str, Any]]:
         gts = ds.target_rects(i)
         others = [r for k, r in enumerate(ds.object_rects[s["scene"]]) if k != s["object"]]
         speech_seed = item_seed("speech", seed, unit.rerun, int(s["speech"]["seed"]))
+        scene_seed = int(ds.scene_seeds[s["scene"]])
         heard: dict[tuple[str, str], np.ndarray | None] = {}
         for cond in worker.suite.conditions:
             noise = resolve_camera_noise(cond.camera)
-            rng = np.random.default_rng(item_seed("camera", seed, unit.rerun, i))
-            image = clean if noise is None else noise.apply(clean, rng)
+            image = (
+                clean if noise is None else noise.apply(clean, noise_rng(scene_seed, unit.rerun))
+            )
             key = (cond.voice, cond.acoustic)  # camera levels share the speech
             if key not in heard:
                 heard[key] = worker.speech(s["instruction"], cond, speech_seed)
@@ -55,7 +57,7 @@ def run_detection(worker: Worker, unit: Unit) -> list[dict[str, Any]]:
                         **worker.row("detection", policy, cond, unit.rerun),
                         "item": i,
                         "seed": speech_seed,
-                        "scene_seed": int(ds.scene_seeds[s["scene"]]),
+                        "scene_seed": scene_seed,
                         "target": s["target"],
                         "target_part": s["target_part"],
                         "category_split": s["category_split"],

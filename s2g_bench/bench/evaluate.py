@@ -38,8 +38,6 @@ from s2g_bench.bench.suites import Suite
 from s2g_bench.errors import ConfigError
 
 SCHEMA_VERSION = 1
-# For cards that do not say their modality (the policy object always knows it).
-_MODALITY_BY_KIND = {"cascade": "speech", "student": "speech", "text-oracle": "text"}
 DEFAULT_DATASET = "s2g-grasp-15k"
 
 
@@ -161,7 +159,7 @@ def evaluate_suite(
             "policies": {
                 n: {
                     "kind": c.get("kind"),
-                    "modality": c.get("modality", _MODALITY_BY_KIND.get(c.get("kind", ""))),
+                    "modality": c.get("modality"),  # as the card says; None if it does not
                     "speech_samples": c.get("speech_samples"),
                     "description": c.get("description", ""),
                 }

@@ -68,6 +68,12 @@ def resolve_camera_noise(spec: str | dict | CameraNoise | None) -> CameraNoise |
     raise ConfigError(f"camera noise must be a preset name, a dict or None, got {spec!r}")
 
 
+def noise_rng(scene_seed: int, rerun: int = 0) -> np.random.Generator:
+    """The generator of a scene's camera noise in re-run ``rerun``: one draw per (scene, re-run),
+    shared by the benchmark, ``eval-teacher`` and ``eval-student``, so all see the same pixels."""
+    return np.random.default_rng([int(scene_seed), int(rerun), 0x5EED])
+
+
 def noisy_images(
     images: torch.Tensor,
     spec: str | dict | CameraNoise | None,
@@ -93,6 +99,5 @@ def noisy_images(
         return images
     out = []
     for img, seed in zip(images.permute(0, 2, 3, 1).numpy(), seeds, strict=True):
-        rng = np.random.default_rng([int(seed), int(rerun), 0x5EED])
-        out.append(torch.from_numpy(noise.apply(img, rng)))
+        out.append(torch.from_numpy(noise.apply(img, noise_rng(seed, rerun))))
     return torch.stack(out).permute(0, 3, 1, 2).contiguous()
