@@ -278,3 +278,14 @@ def test_speed_perturbation_changes_length_and_repeats():
     np.testing.assert_array_equal(a, b)
     assert 16000 / 1.1 - 2 <= len(a) <= 16000 / 0.9 + 2
     np.testing.assert_array_equal(augmented(clip, 7, p_clean=1.0), clip)
+
+
+def test_open_vocabulary_adds_the_category_names():
+    from s2g_bench.student.vocabulary import vocabulary_names
+
+    others, everything = vocabulary_names("others"), vocabulary_names("all")
+    assert "whisk" in others and "pear" not in others and "wine glass" not in others
+    assert {"pear", "wine glass", "mug", "whisk"} <= set(everything)
+    assert set(others) < set(everything)
+    with pytest.raises(ConfigError, match="vocabulary must be"):
+        vocabulary_names("closed")

@@ -37,6 +37,7 @@ def _cmd_train(args: argparse.Namespace) -> int:
         teacher_mode=args.teacher_mode,
         speed_perturb=args.speed_perturb,
         vocabulary_share=args.vocabulary_share,
+        vocabulary=args.vocabulary,
         seed=args.seed,
         threads=args.threads,
     )
@@ -157,6 +158,9 @@ def add_subcommands(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--speed-perturb", type=float, default=0.1, help="clip speed in 1 +- s")
     p.add_argument(
         "--vocabulary-share", type=float, default=0.5, help="KD-only commands per speech sample"
+    )
+    p.add_argument(
+        "--vocabulary", default="all", choices=["all", "others"], help="names they may say"
     )
     p.add_argument("--no-dwt", action="store_true", help="the no-DWT ablation (RGB input)")
     p.add_argument(

@@ -2,8 +2,8 @@
 
 The student hears the training voice only, each clip speed-perturbed and put through a random
 noisy condition on the fly (:func:`~s2g_bench.student.speech_data.augmented`, seeded per (seed,
-epoch, sample)). Besides the grasp samples' commands it hears KD-only commands naming other
-everyday objects (:mod:`~s2g_bench.student.vocabulary`; ``vocabulary_share`` of them per speech
+epoch, sample)). Besides the grasp samples' commands it hears KD-only commands over an open
+object vocabulary (:mod:`~s2g_bench.student.vocabulary`; ``vocabulary_share`` of them per speech
 sample): command ``v`` is paired with train sample ``v``'s image, rides in that sample's batch,
 and adds its [CLS] term to L_KD (no grasp label), so the projector learns object names in
 general rather than only the seen categories'.
@@ -36,7 +36,7 @@ from s2g_bench.errors import ConfigError
 from s2g_bench.speech.cache import stable_seed
 from s2g_bench.student.model import Student, StudentConfig, speech_tokens
 from s2g_bench.student.speech_data import augmented, ensure_speech, sample_speech
-from s2g_bench.student.vocabulary import vocabulary_speech
+from s2g_bench.student.vocabulary import VOCABULARIES, vocabulary_names, vocabulary_speech
 from s2g_bench.train.checkpoint import latest_checkpoint, load_checkpoint, save_checkpoint
 from s2g_bench.train.teacher import _lr_at, map_loss
 
@@ -65,6 +65,8 @@ class StudentTrainConfig:
         p_clean: Probability that a training clip stays clean.
         speed_perturb: Training clips play at a speed drawn in [1 - s, 1 + s] (0: off).
         vocabulary_share: KD-only vocabulary commands per speech sample (0 to 1).
+        vocabulary: Which names they say: ``"all"`` or ``"others"`` (no category's name);
+            see :mod:`~s2g_bench.student.vocabulary`.
         seed: Initialisation, batch-order and augmentation seed.
         threads: torch CPU threads.
         val_limit: Val samples scored after each epoch (clean speech).
@@ -86,6 +88,7 @@ class StudentTrainConfig:
     p_clean: float = 0.2
     speed_perturb: float = 0.1
     vocabulary_share: float = 0.5
+    vocabulary: str = "all"
     seed: int = 0
     threads: int = 2
     val_limit: int = 300
@@ -99,6 +102,8 @@ class StudentTrainConfig:
             raise ConfigError("epochs and speech_samples must be >= 1")
         if not 0.0 <= self.vocabulary_share <= 1.0:
             raise ConfigError(f"vocabulary_share must be in [0, 1], got {self.vocabulary_share}")
+        if self.vocabulary not in VOCABULARIES:
+            raise ConfigError(f"vocabulary must be one of {VOCABULARIES}, got {self.vocabulary!r}")
         if not 0.0 <= self.speed_perturb < 0.5:
             raise ConfigError(f"speed_perturb must be in [0, 0.5), got {self.speed_perturb}")
         if not 0.0 <= self.kd_hold <= 1.0:
@@ -196,7 +201,8 @@ def train_student(cfg: StudentTrainConfig, progress: bool = True) -> Path:
         )
     val = GraspDataset(cfg.data, "val", crop, scale, cfg.val_limit)
     n_vocab = cfg.vocabulary_samples
-    vocab = vocabulary_speech(n_vocab, train.samples[0]["speech"]["voice"], cfg.seed)
+    voice = train.samples[0]["speech"]["voice"]
+    vocab = vocabulary_speech(n_vocab, voice, cfg.seed, vocabulary_names(cfg.vocabulary))
     vocab_texts = [v["text"] for v in vocab]
     ensure_speech(train.samples + val.samples + [{"speech": v} for v in vocab], progress=progress)
     val_teacher = teacher_cls_table(teacher, val)

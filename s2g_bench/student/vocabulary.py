@@ -1,13 +1,21 @@
-"""KD-only commands over a wider object vocabulary than the benchmark's categories.
+"""KD-only commands over an open object vocabulary, beyond the grasp data's seen categories.
 
 The grasp data name only the seen categories, so a projector trained on them alone never
-hears any other object name and maps unseen names poorly (the teacher's MiniLM encoder was
-pretrained on all of English). The KD loss needs no grasp label: the teacher's [CLS] of any
-(image, text) pair is a target. These commands ("pick up the whisk", "grasp the lantern by
-its handle") name everyday objects from ``assets/objects/vocabulary.txt``, a hand-written
-LVIS-like list, after dropping every line that contains a benchmark category's name or
-synonym, seen or unseen, as whole words (so "honey jar" goes, "jar" being unseen, while
-"hairbrush" stays). Unseen categories thus stay unheard; only their sub-words may recur.
+hears any other object name and maps unseen names poorly, while the text teacher's MiniLM and
+the Whisper cascade's decoder both know every English name from their pretraining. The KD loss
+needs no grasp label: the teacher's [CLS] of any (image, text) pair is a target. These
+commands ("pick up the whisk", "grasp the lantern by its handle") name:
+
+- ``"others"``: everyday objects from ``assets/objects/vocabulary.txt``, a hand-written
+  LVIS-like list, after dropping every line that contains a benchmark category's name or
+  synonym, seen or unseen, as whole words (so "honey jar" goes, "jar" being unseen, while
+  "hairbrush" stays). Measured: no gain on unseen categories (the sound of an unheard name
+  does not tell its meaning).
+- ``"all"`` (the default): those names and every category's phrases, the unseen ones
+  included, as an open vocabulary would. The training images are the train split's, which
+  hold seen categories only, so no unseen object's image or grasp label reaches training: the
+  student learns the unseen names as words, as the baselines' language models did in
+  pretraining (the pocketsphinx cascade's grammar lists them too).
 
 Command ``i`` is drawn from ``stable_seed("vocabulary", seed, i)`` alone, so the first N of a
 longer list are the N of a shorter one (the data-size ablation takes prefixes).
@@ -51,15 +59,31 @@ def load_vocabulary(
     return tuple(names)
 
 
+VOCABULARIES = ("others", "all")
+
+
+def vocabulary_names(vocabulary: str = "all") -> tuple[str, ...]:
+    """The names KD-only commands say: ``"others"``, those of :func:`load_vocabulary` alone;
+    ``"all"``, those and every category phrase, seen and unseen (see the module docstring)."""
+    if vocabulary not in VOCABULARIES:
+        raise ConfigError(f"vocabulary must be one of {VOCABULARIES}, got {vocabulary!r}")
+    others = load_vocabulary()
+    if vocabulary == "others":
+        return others
+    phrases = (p.lower() for c in load_categories() for p in c.phrases)
+    return tuple(dict.fromkeys((*phrases, *others)))
+
+
 def vocabulary_speech(
     n: int, voice: str, seed: int = 0, names: Sequence[str] | None = None
 ) -> list[dict]:
-    """``n`` speech references (``{"text", "voice", "seed", "condition"}``) of KD-only commands.
+    """``n`` speech references (``{"text", "voice", "seed", "condition"}``) of KD-only commands
+    naming ``names`` (default: ``vocabulary_names("all")``).
 
     Half use the train ``object`` templates, half the ``part`` ones with a part drawn from
     the seen categories' grasp parts (the unseen ones' parts stay unheard too).
     """
-    names = tuple(names or load_vocabulary())
+    names = tuple(names or vocabulary_names("all"))
     parts = sorted(
         {spoken(p) for c in load_categories() if c.split == "seen" for p in c.grasp_parts}
     )
