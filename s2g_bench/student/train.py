@@ -149,14 +149,23 @@ def teacher_cls_table(
     progress: bool = False,
     texts: list[str] | None = None,
 ) -> torch.Tensor:
-    """(len(ds), 384) the teacher's [CLS] of every sample's image with its own instruction
-    (or with ``texts[i]`` for sample ``i``)."""
+    """(len(ds), 384) the teacher's [CLS] of every sample's image with its own instruction;
+    with ``texts``, (len(texts), 384) that of sample ``i``'s image with ``texts[i]``."""
     from tqdm import tqdm
 
-    table = torch.zeros(len(ds), 384)
+    n = len(ds) if texts is None else len(texts)
+    table = torch.zeros(n, 384)
     for batch in tqdm(make_loader(ds, 64, seed=None), desc="teacher [CLS]", disable=not progress):
-        said = batch["instructions"] if texts is None else [texts[i] for i in batch["index"]]
-        table[batch["index"]] = teacher_cls(teacher, batch["images"], said, batch["image_index"])
+        keep = [j for j, i in enumerate(batch["index"].tolist()) if i < n]
+        if not keep:
+            continue
+        ids = batch["index"][keep]
+        said = (
+            [batch["instructions"][j] for j in keep]
+            if texts is None
+            else [texts[i] for i in ids.tolist()]
+        )
+        table[ids] = teacher_cls(teacher, batch["images"], said, batch["image_index"][keep])
     return table
 
 
@@ -210,10 +219,7 @@ def train_student(cfg: StudentTrainConfig, progress: bool = True) -> Path:
     table = vocab_table = None
     if cfg.teacher_mode == "cached":
         table = teacher_cls_table(teacher, train, progress)
-        vocab_table = torch.zeros(0, 384)
-        if n_vocab:
-            vocab_ds = GraspDataset(cfg.data, "train", crop, scale, n_vocab)
-            vocab_table = teacher_cls_table(teacher, vocab_ds, progress, vocab_texts)
+        vocab_table = teacher_cls_table(teacher, train, progress, vocab_texts)
         del teacher  # the cached mode keeps only the tables
     setup_seconds = time.time() - t_setup
     steps_per_epoch = len(list(make_loader(train, cfg.batch_size, 0).batch_sampler))
