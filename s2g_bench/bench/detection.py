@@ -1,10 +1,10 @@
 """Detection: the rectangle metric on the dataset's test split, every policy on each item.
 
 Item ``i`` is test sample ``i``: its image (with the condition's camera noise, drawn from
-(scene seed, re-run) as ``eval-teacher`` and ``eval-student`` draw it), its instruction, and its command spoken by the condition's voice in
-its room with a seed from (suite seed, re-run, the sample's speech seed). A miss is
-``wrong_object`` when the rectangle would succeed on another object of the scene, else
-``missed``.
+(scene seed, re-run) as ``eval-teacher`` and ``eval-student`` draw it), its instruction, and
+its command spoken by the condition's voice in its room with a seed from (suite seed, re-run,
+the sample's speech seed). A miss is ``wrong_object`` when the rectangle would succeed on
+another object of the scene, else ``missed``.
 """
 
 from __future__ import annotations

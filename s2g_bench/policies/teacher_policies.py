@@ -96,13 +96,13 @@ class TeacherPolicy(GraspPolicy):
     def act(self, inp: PolicyInput) -> PolicyOutput:
         from s2g_bench.models.postprocess import maps_to_image_rects
 
-        image_batch(self.name, inp.image)  # check the image before paying for the ASR
+        image = image_batch(self.name, inp.image)  # checked before paying for the ASR
         asr_ms, transcript = 0.0, None
         if self.asr is not None:
             transcript, asr_ms = self._transcribe(inp.speech, inp.sample_rate)
         start = time.perf_counter()  # after the ASR, whose time is counted in asr_ms
         command = sub_command(inp.instruction if transcript is None else transcript, inp.step)
-        feats = self.teacher.encode_image(image_batch(self.name, inp.image))
+        feats = self.teacher.encode_image(image)
         # One text a call: batching texts pads them, which shifts MiniLM's features a little.
         tokens, mask = self.teacher.text_tokens([command])
         cls = self.teacher.encode_cls(feats, tokens, mask)
