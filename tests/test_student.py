@@ -94,6 +94,33 @@ def test_rgb_student_with_identity_projector_is_the_teacher():
     torch.testing.assert_close(s["maps"], t["maps"])
 
 
+def test_token_mixing_projector_starts_as_identity_and_mixes_once_trained():
+    from s2g_bench.student.model import Projector
+
+    torch.manual_seed(0)
+    x = torch.randn(2, 9, 384)
+    projector = Projector(384, 64, mixing=1, tokens=9)
+    torch.testing.assert_close(projector(x), x)
+    with torch.no_grad():
+        for p in projector.parameters():
+            p.add_(0.05 * torch.randn_like(p))
+    y = projector(x)
+    x2 = x.clone()
+    x2[:, 5] += torch.randn(384)  # one token changes: a per-token MLP changes row 5 only
+    changed = (projector(x2) - y).abs().amax(dim=-1)
+    assert (changed[:, :5] > 1e-4).all()
+    per_token = Projector(384, 64)
+    with torch.no_grad():
+        for p in per_token.parameters():
+            p.add_(0.05 * torch.randn_like(p))
+    only = (per_token(x2) - per_token(x)).abs().amax(dim=-1)
+    assert (only[:, :5] == 0).all() and (only[:, 5] > 0).all()
+    with pytest.raises(ConfigError, match="9 tokens"):
+        projector(torch.randn(1, 10, 384))
+    with pytest.raises(ConfigError):
+        StudentConfig(projector_mixing=-1)
+
+
 def test_only_projector_and_first_stages_train():
     student = Student.from_teacher(_teacher(), StudentConfig(trained_stages=2))
     trained = {n for n, p in student.named_parameters() if p.requires_grad}

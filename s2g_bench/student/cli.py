@@ -21,6 +21,8 @@ def _cmd_train(args: argparse.Namespace) -> int:
         use_dwt=not args.no_dwt,
         shrink_threshold=args.shrink_threshold,
         shrink_ll_levels=args.shrink_ll_levels,
+        k_utter=args.k_utter,
+        projector_mixing=args.projector_mixing,
     )
     cfg = StudentTrainConfig(
         data=str(args.data),
@@ -49,7 +51,8 @@ def _cmd_train(args: argparse.Namespace) -> int:
             "name": Path(args.export).name,
             "description": (
                 "Speech2Grasp: the teacher hearing Whisper tiny.en tokens through a trained "
-                "MLP projector, "
+                + ("token-mixing " if model_cfg.projector_mixing else "")
+                + "MLP projector, "
                 + (
                     "its image branch fed the DWT subbands LL, LH, HL."
                     if model_cfg.use_dwt
@@ -167,6 +170,13 @@ def add_subcommands(sub: argparse._SubParsersAction) -> None:
         "--shrink-threshold", type=float, default=3.0, help="DWT soft threshold / HH sigma (0: off)"
     )
     p.add_argument("--shrink-ll-levels", type=int, default=2, help="Haar levels denoising LL")
+    p.add_argument("--k-utter", type=int, default=8, help="[UTTER] tokens after [SUMMARY]")
+    p.add_argument(
+        "--projector-mixing",
+        type=int,
+        default=1,
+        help="self-attention blocks before the MLP (0: the paper's per-token MLP)",
+    )
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--threads", type=int, default=2)
     p.add_argument("--export", default=None, help="write the trained part and card here")

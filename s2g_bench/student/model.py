@@ -1,7 +1,8 @@
 """The Speech2Grasp student: the teacher's network hearing Whisper tokens through a projector.
 
 Speech path: frozen Whisper tiny.en -> [SUMMARY] + K [UTTER] tokens (B, K + 1, 384) (see
-:mod:`s2g_bench.speech.whisper_encoder`) -> :class:`Projector` (an MLP with a skip) -> the
+:mod:`s2g_bench.speech.whisper_encoder`) -> :class:`Projector` (a token-mixing self-attention
+block, then an MLP with a skip; the paper has the MLP only, ``projector_mixing=0``) -> the
 teacher's fusion in place of the MiniLM text tokens -> the student's [CLS], injected as the
 teacher injects its own. Image path (``use_dwt``): the crop's Haar LL, LH and HL subbands (9
 channels at half resolution, HH discarded), after parameter-free wavelet shrinkage whose noise
@@ -46,11 +47,14 @@ class StudentConfig:
         shrink_threshold: Wavelet shrinkage of the subbands, in units of the HH noise level
             (0: off, the paper's plain LL, LH, HL); see :mod:`~s2g_bench.student.dwt`.
         shrink_ll_levels: Further Haar levels through which LL is denoised.
+        projector_mixing: Self-attention blocks over the K + 1 tokens before the projector's
+            MLP (0: the paper's per-token MLP; see :class:`Projector`).
     """
 
     use_dwt: bool = True
     k_utter: int = 8
     projector_hidden: int = 768
+    projector_mixing: int = 1
     trained_stages: int = 2
     shrink_threshold: float = 3.0
     shrink_ll_levels: int = 2
@@ -62,30 +66,65 @@ class StudentConfig:
             raise ConfigError("k_utter and projector_hidden must be >= 1")
         if self.shrink_threshold < 0 or self.shrink_ll_levels < 0:
             raise ConfigError("shrink_threshold and shrink_ll_levels must be >= 0")
+        if self.projector_mixing < 0:
+            raise ConfigError(f"projector_mixing must be >= 0, got {self.projector_mixing}")
 
     def to_json(self) -> dict:
         return asdict(self)
 
     @classmethod
     def from_json(cls, d: dict) -> StudentConfig:
-        return cls(**d)
+        """A card's config; cards written before ``projector_mixing`` existed had none."""
+        return cls(**{"projector_mixing": 0, **d})
+
+
+class TokenMixer(nn.Module):
+    """One pre-norm self-attention block over the token sequence, (B, T, 384) both.
+
+    Per-token maps cannot move a name heard in one [UTTER] segment to where the fusion expects
+    it; attention can. Positions are learned (pooled tokens carry no order of their own); the
+    output projection starts at zero, so an untrained mixer is exactly the identity.
+    """
+
+    def __init__(self, dim: int, tokens: int, heads: int = 6) -> None:
+        super().__init__()
+        self.positions = nn.Parameter(torch.zeros(tokens, dim))
+        self.norm = nn.LayerNorm(dim)
+        self.attention = nn.MultiheadAttention(dim, heads, batch_first=True)
+        nn.init.zeros_(self.attention.out_proj.weight)
+        nn.init.zeros_(self.attention.out_proj.bias)
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        if x.shape[1] > self.positions.shape[0]:
+            raise ConfigError(
+                f"the mixer was built for {self.positions.shape[0]} tokens, got {x.shape[1]}"
+            )
+        h = self.norm(x + self.positions[: x.shape[1]])
+        return x + self.attention(h, h, h, need_weights=False)[0]
 
 
 class Projector(nn.Module):
     """Whisper tokens -> pseudo-text tokens: ``x + MLP(LayerNorm(x))``, (B, T, 384) both.
 
     The skip keeps the projection near the identity (the paper adds it against overfitting);
-    the last layer starts at zero, so the untrained projector is exactly the identity.
+    the last layer starts at zero, so the untrained projector is exactly the identity. With
+    ``mixing`` > 0, that many :class:`TokenMixer` blocks run first (a deviation from the
+    paper's per-token MLP; the shipped students use one).
     """
 
-    def __init__(self, dim: int = TOKEN_DIM, hidden: int = 768) -> None:
+    def __init__(
+        self, dim: int = TOKEN_DIM, hidden: int = 768, mixing: int = 0, tokens: int = 9
+    ) -> None:
         super().__init__()
+        self.mixers = nn.ModuleList(TokenMixer(dim, tokens) for _ in range(mixing))
         self.norm = nn.LayerNorm(dim)
         self.mlp = nn.Sequential(nn.Linear(dim, hidden), nn.GELU(), nn.Linear(hidden, dim))
         nn.init.zeros_(self.mlp[-1].weight)
         nn.init.zeros_(self.mlp[-1].bias)
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
+        for mixer in self.mixers:
+            x = mixer(x)
         return x + self.mlp(self.norm(x))
 
 
@@ -100,7 +139,9 @@ class Student(Teacher):
             self.encoder.stages[0][0] = nn.Conv2d(
                 3 * len(KEPT), stem.out_channels, 3, 1, 1, bias=False
             )
-        self.projector = Projector(TOKEN_DIM, cfg.projector_hidden)
+        self.projector = Projector(
+            TOKEN_DIM, cfg.projector_hidden, cfg.projector_mixing, cfg.k_utter + 1
+        )
         for p in self.parameters():
             p.requires_grad_(False)
         for module in self.trained_modules():

@@ -101,6 +101,14 @@ def _by_noise(metrics: dict[str, Any]) -> list[tuple[str, Any]]:
     )
 
 
+def _projector(s: dict[str, Any]) -> str:
+    mlp = f"an MLP projector with a skip (hidden {s['projector_hidden']})"
+    n = s.get("projector_mixing", 0)
+    if not n:
+        return mlp
+    return f"{n} token-mixing self-attention block{'s' * (n > 1)} and {mlp}"
+
+
 def render_student_readme(card: dict[str, Any]) -> str:
     """A human-readable student card from ``card.json`` (the JSON is the source of truth)."""
     t, s = card["train"], card["student"]
@@ -113,8 +121,8 @@ def render_student_readme(card: dict[str, Any]) -> str:
         "## Model",
         f"Teacher `{card['teacher']}` (weights {card['teacher_sha256'][:12]}), frozen except the "
         f"first {s['trained_stages']} encoder stages; Whisper tiny.en tokens ([SUMMARY] + "
-        f"{s['k_utter']} [UTTER]) through an MLP projector with a skip (hidden "
-        f"{s['projector_hidden']}) into the teacher's fusion; image branch: {_front_end(s)}. "
+        f"{s['k_utter']} [UTTER]) through {_projector(s)} into the teacher's fusion; image "
+        f"branch: {_front_end(s)}. "
         f"{card['trained_parameters']:,} trained parameters, stored in `model.safetensors`.",
         "",
         "## Training",
