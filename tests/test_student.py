@@ -119,6 +119,8 @@ def test_token_mixing_projector_starts_as_identity_and_mixes_once_trained():
         projector(torch.randn(1, 10, 384))
     with pytest.raises(ConfigError):
         StudentConfig(projector_mixing=-1)
+    old_card = {k: v for k, v in StudentConfig().to_json().items() if k != "projector_mixing"}
+    assert StudentConfig.from_json(old_card).projector_mixing == 0  # cards before the mixer
 
 
 def test_only_projector_and_first_stages_train():
