@@ -19,13 +19,13 @@ def main() -> None:
 
     from s2g_bench.data.dataset import GraspDataset, make_loader
     from s2g_bench.models.teacher import Teacher
-    from s2g_bench.paths import cache_dir
+    from s2g_bench.paths import default_dataset_dir
     from s2g_bench.student.dwt import haar_subbands, noise_sigma
     from s2g_bench.student.evaluate import evaluate_student, sample_tokens
     from s2g_bench.student.policy import load_student
 
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--data", default=str(cache_dir() / "datasets" / "s2g-grasp-15k"))
+    parser.add_argument("--data", default=str(default_dataset_dir()))
     parser.add_argument("--policy", default="speech2grasp")
     parser.add_argument("--split", default="val")
     parser.add_argument("--limit", type=int, default=300)

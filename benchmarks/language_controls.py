@@ -94,13 +94,13 @@ def language_controls(teacher, nolang, ds: GraspDataset, min_objects: int = 3) -
 
 def main() -> None:
     from s2g_bench.data.dataset import load_data_config  # noqa: F401  (fails early w/o data)
-    from s2g_bench.paths import cache_dir
+    from s2g_bench.paths import default_dataset_dir
     from s2g_bench.train.policy import load_teacher, policy_path, update_card
 
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--teacher", default="teacher")
     parser.add_argument("--nolang", default="teacher-nolang")
-    parser.add_argument("--data", default=str(cache_dir() / "datasets" / "s2g-grasp-15k"))
+    parser.add_argument("--data", default=str(default_dataset_dir()))
     parser.add_argument("--split", default="test")
     parser.add_argument("--min-objects", type=int, default=3)
     parser.add_argument("--threads", type=int, default=2)

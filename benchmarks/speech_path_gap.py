@@ -24,7 +24,7 @@ from torch.nn import functional as F
 from s2g_bench.bench.metrics import grasp_success, seen_unseen
 from s2g_bench.data.dataset import GraspDataset, make_loader
 from s2g_bench.models.postprocess import maps_to_image_rects
-from s2g_bench.paths import cache_dir
+from s2g_bench.paths import default_dataset_dir
 from s2g_bench.student.evaluate import sample_tokens
 from s2g_bench.student.policy import load_student
 from s2g_bench.train.policy import load_teacher, policy_path
@@ -45,7 +45,7 @@ def main() -> None:
     student = load_student(args.policy).eval()
     card = json.loads((policy_path(args.policy) / "card.json").read_text())
     teacher = load_teacher(card["teacher"]).eval()
-    data = args.data or cache_dir() / "datasets" / "s2g-grasp-15k"
+    data = args.data or default_dataset_dir()
     ds = GraspDataset(data, args.split, teacher.cfg.crop, teacher.cfg.map_scale, args.limit)
     tokens = sample_tokens(student, ds)
     n = len(ds)

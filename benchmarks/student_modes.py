@@ -30,10 +30,10 @@ print("RESULT " + json.dumps({"mode": cfg.teacher_mode, "epoch_s": row["seconds"
 
 
 def main() -> None:
-    from s2g_bench.paths import cache_dir
+    from s2g_bench.paths import default_dataset_dir
 
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--data", default=str(cache_dir() / "datasets" / "s2g-grasp-15k"))
+    parser.add_argument("--data", default=str(default_dataset_dir()))
     parser.add_argument("--teacher", default="teacher")
     parser.add_argument("--samples", type=int, default=512)
     parser.add_argument("--threads", type=int, default=2)

@@ -39,3 +39,8 @@ def cache_dir() -> Path:
     path = Path(env) if env else project_root() / ".cache"
     path.mkdir(parents=True, exist_ok=True)
     return path
+
+
+def default_dataset_dir() -> Path:
+    """The dataset that ``s2g-bench generate`` writes by default and training reads."""
+    return cache_dir() / "datasets" / "s2g-grasp-15k"

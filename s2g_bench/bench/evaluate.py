@@ -38,7 +38,6 @@ from s2g_bench.bench.suites import Suite
 from s2g_bench.errors import ConfigError
 
 SCHEMA_VERSION = 1
-DEFAULT_DATASET = "s2g-grasp-15k"
 
 
 def resolve_dataset(suite: Suite, progress: bool = True) -> str | None:
@@ -47,7 +46,7 @@ def resolve_dataset(suite: Suite, progress: bool = True) -> str | None:
     scenes are the first of the full dataset's test split, see ``data/generate.py``)."""
     from s2g_bench.data.dataset import load_data_config
     from s2g_bench.data.generate import DataConfig, generate
-    from s2g_bench.paths import cache_dir
+    from s2g_bench.paths import cache_dir, default_dataset_dir
 
     n = suite.detection.items
     if n == 0:
@@ -59,7 +58,7 @@ def resolve_dataset(suite: Suite, progress: bool = True) -> str | None:
             raise ConfigError(f"{root} holds {have} test samples; the suite asks for {n}")
         return str(root)
     ref = DataConfig()
-    full = cache_dir() / "datasets" / DEFAULT_DATASET
+    full = default_dataset_dir()
     if (full / "manifest.json").exists():
         cfg = load_data_config(full)
         if replace(cfg, samples=ref.samples) == ref and cfg.samples["test"] >= n:

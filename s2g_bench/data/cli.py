@@ -27,12 +27,12 @@ def _cmd_generate(args: argparse.Namespace) -> int:
 
 def add_subcommands(sub: argparse._SubParsersAction) -> None:
     """Adds ``generate`` to the ``s2g-bench`` parser."""
-    from s2g_bench.paths import cache_dir
+    from s2g_bench.paths import default_dataset_dir
 
     p = sub.add_parser("generate", help="render the Grasp-Anything-style dataset (resumable)")
     p.add_argument(
         "--out",
-        default=str(cache_dir() / "datasets" / "s2g-grasp-15k"),
+        default=str(default_dataset_dir()),
         help="dataset folder (rerun with the same arguments to resume)",
     )
     p.add_argument("--size", type=int, default=15000, help="samples in all (80/6.7/13.3%% split)")

@@ -89,9 +89,9 @@ def _cmd_eval(args: argparse.Namespace) -> int:
 
 def add_subcommands(sub: argparse._SubParsersAction) -> None:
     """Adds ``train-teacher`` and ``eval-teacher`` to the ``s2g-bench`` parser."""
-    from s2g_bench.paths import cache_dir
+    from s2g_bench.paths import cache_dir, default_dataset_dir
 
-    default_data = str(cache_dir() / "datasets" / "s2g-grasp-15k")
+    default_data = str(default_dataset_dir())
     p = sub.add_parser("train-teacher", help="train the text-conditioned grasp detector")
     p.add_argument("--data", default=default_data, help="dataset folder (from generate)")
     p.add_argument("--out", default=str(cache_dir() / "runs" / "teacher"), help="run folder")
