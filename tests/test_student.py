@@ -221,6 +221,36 @@ def test_training_resumes_and_cached_equals_online(tiny_setup):
         train_student(_cfg(root, root / "a", lr=0.5), progress=False)
 
 
+def test_map_distillation_loss_weights_where_the_text_path_grasps():
+    from s2g_bench.student.train import map_distillation_loss
+
+    target = torch.zeros(1, 4, 8, 8)
+    target[0, 0, 2, 2] = 1.0
+    assert float(map_distillation_loss(target.clone(), target)) == 0.0
+    off_peak, on_peak = target.clone(), target.clone()
+    off_peak[0, 1, 6, 6] += 0.5  # an error where the text path sees nothing
+    on_peak[0, 1, 2, 2] += 0.5  # the same error at its grasp: POSITIVE_WEIGHT times dearer
+    assert float(map_distillation_loss(on_peak, target)) == pytest.approx(
+        10.0 * float(map_distillation_loss(off_peak, target))
+    )
+    pred = target.clone().requires_grad_(True)
+    map_distillation_loss(pred + 0.1, target.requires_grad_(True)).backward()
+    assert target.grad is None and pred.grad is not None
+
+
+def test_map_distillation_trains_and_keeps_older_configs(tiny_setup):
+    from s2g_bench.student.train import train_student
+
+    root = tiny_setup
+    assert "map_kd_weight" not in _cfg(root, root / "a").to_json()  # old runs still resume
+    with pytest.raises(ConfigError, match="map_kd_weight"):
+        _cfg(root, root / "m", map_kd_weight=-1.0)
+    last = train_student(_cfg(root, root / "m", map_kd_weight=1.0), progress=False)
+    record = json.loads(last.read_text())
+    assert record["train_config"]["map_kd_weight"] == 1.0
+    assert record["history"][0]["map_kd_loss"] > 0.0
+
+
 def test_export_load_and_refusals(tiny_setup):
     from s2g_bench.student.policy import export_student, load_student
     from s2g_bench.student.train import train_student

@@ -36,6 +36,7 @@ def _cmd_train(args: argparse.Namespace) -> int:
         stage_lr_scale=args.stage_lr_scale,
         kd_weight=args.kd_weight,
         kd_hold=args.kd_hold,
+        map_kd_weight=args.map_kd_weight,
         teacher_mode=args.teacher_mode,
         speed_perturb=args.speed_perturb,
         vocabulary_share=args.vocabulary_share,
@@ -143,9 +144,9 @@ def _cmd_diagnose(args: argparse.Namespace) -> int:
 
 def add_subcommands(sub: argparse._SubParsersAction) -> None:
     """Adds ``train-student``, ``eval-student`` and ``diagnose`` to the parser."""
-    from s2g_bench.paths import cache_dir
+    from s2g_bench.paths import cache_dir, default_dataset_dir
 
-    default_data = str(cache_dir() / "datasets" / "s2g-grasp-15k")
+    default_data = str(default_dataset_dir())
     p = sub.add_parser("train-student", help="train the Speech2Grasp student from the teacher")
     p.add_argument("--data", default=default_data, help="dataset folder (from generate)")
     p.add_argument("--out", default=str(cache_dir() / "runs" / "speech2grasp"), help="run folder")
@@ -157,6 +158,12 @@ def add_subcommands(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--stage-lr-scale", type=float, default=0.1, help="first stages' lr share")
     p.add_argument("--kd-weight", type=float, default=10.0, help="lambda_KD before the off-ramp")
     p.add_argument("--kd-hold", type=float, default=0.5, help="share of steps before the ramp")
+    p.add_argument(
+        "--map-kd-weight",
+        type=float,
+        default=0.0,
+        help="weight of the maps' distillation from the student's text-path maps (0: off)",
+    )
     p.add_argument("--teacher-mode", default="cached", choices=["online", "cached"])
     p.add_argument("--speed-perturb", type=float, default=0.1, help="clip speed in 1 +- s")
     p.add_argument(

@@ -10,6 +10,12 @@ general rather than only the seen categories'.
 lambda_KD follows an off-ramp: ``kd_weight`` for the first ``kd_hold`` of the steps, then a
 linear fall to 0 at the last step, so alignment leads and the grasp loss finishes.
 
+``map_kd_weight`` > 0 adds a term the paper does not have: the student's maps from its speech
+[CLS] are pulled towards those its own decoder makes from the teacher's [CLS] on the same image
+(:func:`map_distillation_loss`). Cosine KD weighs every direction of the [CLS] alike, while the
+decoder's top-1 peak moves with a few of them; the map term weighs the [CLS] error by what it
+does to the grasp.
+
 Two teacher modes give the same targets (the teacher is frozen and sees clean images):
 ``online`` runs the teacher's encoder and fusion on every batch; ``cached`` computes every
 training sample's [CLS] once, before the first epoch, and keeps only that (N, 384) table.
@@ -38,7 +44,7 @@ from s2g_bench.student.model import Student, StudentConfig, speech_tokens
 from s2g_bench.student.speech_data import augmented, ensure_speech, sample_speech
 from s2g_bench.student.vocabulary import VOCABULARIES, vocabulary_names, vocabulary_speech
 from s2g_bench.train.checkpoint import latest_checkpoint, load_checkpoint, save_checkpoint
-from s2g_bench.train.teacher import _lr_at, map_loss
+from s2g_bench.train.teacher import POSITIVE_WEIGHT, _lr_at, map_loss
 
 TEACHER_MODES = ("online", "cached")
 
@@ -61,6 +67,9 @@ class StudentTrainConfig:
         weight_decay: AdamW weight decay.
         kd_weight: lambda_KD before the off-ramp.
         kd_hold: Share of the steps at ``kd_weight`` before the linear fall to 0.
+        map_kd_weight: Weight of the map distillation term (0: the paper's loss): the squared
+            error between the student's maps from its speech [CLS] and those its own decoder
+            makes from the teacher's [CLS] (see :func:`map_distillation_loss`).
         teacher_mode: ``"online"`` or ``"cached"``.
         p_clean: Probability that a training clip stays clean.
         speed_perturb: Training clips play at a speed drawn in [1 - s, 1 + s] (0: off).
@@ -84,6 +93,7 @@ class StudentTrainConfig:
     weight_decay: float = 1e-4
     kd_weight: float = 10.0
     kd_hold: float = 0.5
+    map_kd_weight: float = 0.0
     teacher_mode: str = "cached"
     p_clean: float = 0.2
     speed_perturb: float = 0.1
@@ -106,6 +116,8 @@ class StudentTrainConfig:
             raise ConfigError(f"vocabulary must be one of {VOCABULARIES}, got {self.vocabulary!r}")
         if not 0.0 <= self.speed_perturb < 0.5:
             raise ConfigError(f"speed_perturb must be in [0, 0.5), got {self.speed_perturb}")
+        if self.map_kd_weight < 0.0:
+            raise ConfigError(f"map_kd_weight must be >= 0, got {self.map_kd_weight}")
         if not 0.0 <= self.kd_hold <= 1.0:
             raise ConfigError(f"kd_hold must be in [0, 1], got {self.kd_hold}")
 
@@ -116,6 +128,8 @@ class StudentTrainConfig:
 
     def to_json(self) -> dict[str, Any]:
         d = asdict(self)
+        if not self.map_kd_weight:
+            del d["map_kd_weight"]  # runs and cards from before the term still resume and match
         d["model"] = self.model.to_json()
         return d
 
@@ -126,6 +140,15 @@ def kd_lambda(step: int, total: int, weight: float, hold: float) -> float:
     if step < start:
         return weight
     return weight * max(0.0, 1.0 - (step - start) / max(1.0, total - start))
+
+
+def map_distillation_loss(pred: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
+    """Squared error of the four maps (B, 4, h, w) against ``target`` maps (no gradient), each
+    pixel weighted by 1 + (``POSITIVE_WEIGHT`` - 1) times the target's quality clipped to [0, 1],
+    so the places where the text path would grasp count as much as the grasp loss's positives."""
+    target = target.detach()
+    weight = 1.0 + (POSITIVE_WEIGHT - 1.0) * target[:, 0].clamp(0.0, 1.0)
+    return ((pred - target).pow(2).sum(1) * weight).mean()
 
 
 @torch.no_grad()
@@ -227,7 +250,7 @@ def train_student(cfg: StudentTrainConfig, progress: bool = True) -> Path:
     for epoch in range(start, cfg.epochs):
         student.train()
         loader = make_loader(train, cfg.batch_size, seed=cfg.seed * 1000 + epoch)
-        t0, logs = time.time(), []
+        t0, logs, map_logs = time.time(), [], []
         bar = tqdm(loader, desc=f"epoch {epoch + 1}/{cfg.epochs}", disable=not progress)
         for k, batch in enumerate(bar):
             step = epoch * steps_per_epoch + k
@@ -272,6 +295,14 @@ def train_student(cfg: StudentTrainConfig, progress: bool = True) -> Path:
             kd = (1.0 - F.cosine_similarity(cls, target_cls, dim=-1)).mean()
             lam = kd_lambda(step, total, cfg.kd_weight, cfg.kd_hold)
             loss = grasp + lam * kd
+            if cfg.map_kd_weight:
+                with torch.no_grad():
+                    text_maps = student.decode(
+                        [f[image_index].detach() for f in feats], target_cls[: len(idx)]
+                    )
+                map_kd = map_distillation_loss(maps, text_maps)
+                loss = loss + cfg.map_kd_weight * map_kd
+                map_logs.append(float(map_kd.detach()))
             optimizer.zero_grad(set_to_none=True)
             loss.backward()
             optimizer.step()
@@ -285,6 +316,7 @@ def train_student(cfg: StudentTrainConfig, progress: bool = True) -> Path:
                 "epoch": epoch,
                 "grasp_loss": float(grasp_mean),
                 "kd_loss": float(kd_mean),
+                **({"map_kd_loss": float(np.mean(map_logs))} if map_logs else {}),
                 "val": metrics,
                 "seconds": round(time.time() - t0, 1),
                 "setup_seconds": round(setup_seconds, 1),
