@@ -2,11 +2,12 @@
 
     python benchmarks/speech_path_gap.py --policy speech2grasp --split test --threads 2
 
-On every sample of the split (clean image, clean speech of the training voice) it scores three
+On every sample of the split (clean image, clean speech of the training voice) it scores four
 top-1 grasps with the metric: the teacher on the true text; the student's own image branch
 (DWT stem, fine-tuned first stages) with the teacher's text path (MiniLM tokens through the
-frozen fusion); and the student as shipped (its [CLS] from speech). The first two differ by the
-image branch, the last two by the [CLS] alone. It then bins the samples by the cosine between
+frozen fusion); the student's decoder on its image features with the teacher's own [CLS] (the
+target of ``train-student --map-kd-weight``); and the student as shipped (its [CLS] from
+speech). The first two differ by the image branch, the second and the last by the [CLS] alone. It then bins the samples by the cosine between
 the student's [CLS] and the text [CLS] on the student's image features, and counts in each bin
 the samples the speech path loses (right with the text, wrong with speech) and gains. Prints
 JSON.
@@ -50,7 +51,10 @@ def main() -> None:
     tokens = sample_tokens(student, ds)
     n = len(ds)
     cos = np.zeros(n)
-    success = {k: np.zeros(n, bool) for k in ("teacher", "student_image_text", "student")}
+    success = {
+        k: np.zeros(n, bool)
+        for k in ("teacher", "student_image_text", "student_image_teacher_cls", "student")
+    }
     for batch in make_loader(ds, 32, seed=None):
         idx, image_index = batch["index"], batch["image_index"]
         text, mask = teacher.text_tokens(batch["instructions"])
@@ -59,9 +63,12 @@ def main() -> None:
         text_cls = student.encode_cls(s_feats, text, mask)
         speech_cls = student.speech_cls(s_feats, tokens[idx])
         cos[idx.numpy()] = F.cosine_similarity(speech_cls, text_cls, dim=-1).numpy()
+        t_cls = teacher.encode_cls(t_feats, text, mask)
         maps = {
-            "teacher": teacher.decode(t_feats, teacher.encode_cls(t_feats, text, mask)),
+            "teacher": teacher.decode(t_feats, t_cls),
             "student_image_text": student.decode(s_feats, text_cls),
+            # the map-distillation target (train-student --map-kd-weight)
+            "student_image_teacher_cls": student.decode(s_feats, t_cls),
             "student": student.decode(s_feats, speech_cls),
         }
         for name, m in maps.items():
