@@ -9,8 +9,8 @@ frozen fusion); the student's decoder on its image features with the teacher's o
 target of ``train-student --map-kd-weight``); and the student as shipped (its [CLS] from
 speech). The first two differ by the image branch, the second and the last by the [CLS] alone. It then bins the samples by the cosine between
 the student's [CLS] and the text [CLS] on the student's image features, and counts in each bin
-the samples the speech path loses (right with the text, wrong with speech) and gains. Prints
-JSON.
+the samples the speech path loses (right with the text, wrong with speech) and gains, and the
+same per target category. Prints JSON.
 """
 
 from __future__ import annotations
@@ -31,6 +31,26 @@ from s2g_bench.student.policy import load_student
 from s2g_bench.train.policy import load_teacher, policy_path
 
 COS_BINS = (0.0, 0.95, 0.98, 0.99, 0.995, 1.01)
+
+
+def by_category(ds: GraspDataset, success: dict[str, np.ndarray], cos: np.ndarray) -> list:
+    """Per target category: samples, success with the text path and with speech, mean cosine;
+    sorted by what speech loses, worst first."""
+    groups: dict[tuple[str, str], list[int]] = {}
+    for i, s in enumerate(ds.samples):
+        groups.setdefault((s["category_split"], s["target"]), []).append(i)
+    rows = [
+        {
+            "category": name,
+            "split": split,
+            "samples": len(ids),
+            "student_image_text": round(float(success["student_image_text"][ids].mean()), 3),
+            "student": round(float(success["student"][ids].mean()), 3),
+            "cos_mean": round(float(cos[ids].mean()), 4),
+        }
+        for (split, name), ids in groups.items()
+    ]
+    return sorted(rows, key=lambda r: r["student"] - r["student_image_text"])
 
 
 @torch.no_grad()
@@ -100,6 +120,7 @@ def main() -> None:
         "lost": int(lost.sum()),
         "gained": int(gained.sum()),
         "by_cosine": bins,
+        "by_category": by_category(ds, success, cos),
     }
     print(json.dumps(result, indent=1))
 

@@ -94,6 +94,25 @@ def test_rgb_student_with_identity_projector_is_the_teacher():
     torch.testing.assert_close(s["maps"], t["maps"])
 
 
+def test_fusion_query_is_image_free_and_fixes_the_cls():
+    teacher = _teacher().eval()
+    student = Student.from_teacher(teacher, StudentConfig(use_dwt=False)).eval()
+    tokens, mask = teacher.text_tokens(["grasp the mug by its handle", "pick up the bottle"])
+    fusion, layer = teacher.fusion, teacher.fusion.layers[0]
+    with torch.no_grad():
+        query = fusion.query(tokens, mask)
+        assert query.shape == (2, 384)
+        for seed in (0, 1):  # from the query and the image alone, the one layer's [CLS]
+            feat = teacher.encode_image(_images(2, seed=seed))[-1]
+            img = fusion.image_proj(feat.flatten(2).transpose(1, 2))
+            img = img + fusion.image_pos[:, : img.shape[1]]
+            x = query[:, None] + layer.cross_attn(layer.n2(query[:, None]), img, img)[0]
+            x = x + layer.mlp(layer.n3(x))
+            torch.testing.assert_close(fusion.norm(x[:, 0]), fusion(tokens, mask, feat))
+        one = tokens[:1, : int(mask[0].sum())]  # the untrained projector is the identity
+        torch.testing.assert_close(student.speech_query(one), query[:1])
+
+
 def test_token_mixing_projector_starts_as_identity_and_mixes_once_trained():
     from s2g_bench.student.model import Projector
 
@@ -238,16 +257,26 @@ def test_map_distillation_loss_weights_where_the_text_path_grasps():
     assert target.grad is None and pred.grad is not None
 
 
-def test_map_distillation_trains_and_keeps_older_configs(tiny_setup):
+def test_map_and_query_distillation_train_and_keep_older_configs(tiny_setup):
     from s2g_bench.student.train import train_student
 
     root = tiny_setup
     assert "map_kd_weight" not in _cfg(root, root / "a").to_json()  # old runs still resume
+    assert "query_kd_weight" not in _cfg(root, root / "a").to_json()
+    cached = train_student(_cfg(root, root / "q", query_kd_weight=1.0), progress=False)
+    online = train_student(
+        _cfg(root, root / "qo", query_kd_weight=1.0, teacher_mode="online"), progress=False
+    )
+    for x, y in zip(*(json.loads(p.read_text())["history"] for p in (cached, online)), strict=True):
+        assert x["query_kd_loss"] > 0.0
+        assert x["query_kd_loss"] == pytest.approx(y["query_kd_loss"], rel=1e-4)
     with pytest.raises(ConfigError, match="map_kd_weight"):
         _cfg(root, root / "m", map_kd_weight=-1.0)
-    last = train_student(_cfg(root, root / "m", map_kd_weight=1.0), progress=False)
+    with pytest.raises(ConfigError, match="kd_center"):
+        _cfg(root, root / "m", kd_center=True, teacher_mode="online")
+    last = train_student(_cfg(root, root / "m", map_kd_weight=1.0, kd_center=True), progress=False)
     record = json.loads(last.read_text())
-    assert record["train_config"]["map_kd_weight"] == 1.0
+    assert record["train_config"]["map_kd_weight"] == 1.0 and record["train_config"]["kd_center"]
     assert record["history"][0]["map_kd_loss"] > 0.0
 
 

@@ -40,6 +40,12 @@ class Fusion(nn.Module):
             x = layer(x, pad, img)
         return self.norm(x[:, 0])
 
+    def query(self, tokens: torch.Tensor, mask: torch.Tensor) -> torch.Tensor:
+        """(B, dim) the first token after the first layer's self-attention: the part of the
+        fused [CLS] that the image has not yet touched (with one layer, the [CLS] is a function
+        of this query and the image alone), from tokens (B, T, dim) and mask (B, T)."""
+        return self.layers[0].attend_text(tokens, ~mask.bool())[:, 0]
+
 
 class _FusionLayer(nn.Module):
     def __init__(self, dim: int, heads: int) -> None:
@@ -49,9 +55,12 @@ class _FusionLayer(nn.Module):
         self.cross_attn = nn.MultiheadAttention(dim, heads, batch_first=True)
         self.mlp = nn.Sequential(nn.Linear(dim, 2 * dim), nn.GELU(), nn.Linear(2 * dim, dim))
 
-    def forward(self, x: torch.Tensor, pad: torch.Tensor, img: torch.Tensor) -> torch.Tensor:
+    def attend_text(self, x: torch.Tensor, pad: torch.Tensor) -> torch.Tensor:
         h = self.n1(x)
-        x = x + self.self_attn(h, h, h, key_padding_mask=pad, need_weights=False)[0]
+        return x + self.self_attn(h, h, h, key_padding_mask=pad, need_weights=False)[0]
+
+    def forward(self, x: torch.Tensor, pad: torch.Tensor, img: torch.Tensor) -> torch.Tensor:
+        x = self.attend_text(x, pad)
         h = self.n2(x)
         x = x + self.cross_attn(h, img, img, need_weights=False)[0]
         return x + self.mlp(self.n3(x))

@@ -37,6 +37,8 @@ def _cmd_train(args: argparse.Namespace) -> int:
         kd_weight=args.kd_weight,
         kd_hold=args.kd_hold,
         map_kd_weight=args.map_kd_weight,
+        query_kd_weight=args.query_kd_weight,
+        kd_center=args.kd_center,
         teacher_mode=args.teacher_mode,
         speed_perturb=args.speed_perturb,
         vocabulary_share=args.vocabulary_share,
@@ -158,6 +160,17 @@ def add_subcommands(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--stage-lr-scale", type=float, default=0.1, help="first stages' lr share")
     p.add_argument("--kd-weight", type=float, default=10.0, help="lambda_KD before the off-ramp")
     p.add_argument("--kd-hold", type=float, default=0.5, help="share of steps before the ramp")
+    p.add_argument(
+        "--query-kd-weight",
+        type=float,
+        default=0.0,
+        help="weight of the KD on the fusion's image-free [CLS] query (0: off)",
+    )
+    p.add_argument(
+        "--kd-center",
+        action="store_true",
+        help="L_KD's cosine on [CLS] minus the train samples' mean teacher [CLS]",
+    )
     p.add_argument(
         "--map-kd-weight",
         type=float,

@@ -208,6 +208,12 @@ class Student(Teacher):
         mask = torch.ones(tokens.shape[:2], dtype=torch.bool, device=tokens.device)
         return self.encode_cls(feats, tokens, mask)
 
+    def speech_query(self, speech: torch.Tensor) -> torch.Tensor:
+        """(B, 384) the fusion's image-free [CLS] query (:meth:`Fusion.query`) of Whisper tokens."""
+        tokens = self.project(speech)
+        mask = torch.ones(tokens.shape[:2], dtype=torch.bool, device=tokens.device)
+        return self.fusion.query(tokens, mask)
+
     def forward_speech(
         self,
         images: torch.Tensor,

@@ -15,6 +15,9 @@ linear fall to 0 at the last step, so alignment leads and the grasp loss finishe
 (:func:`map_distillation_loss`). Cosine KD weighs every direction of the [CLS] alike, while the
 decoder's top-1 peak moves with a few of them; the map term weighs the [CLS] error by what it
 does to the grasp.
+``query_kd_weight`` > 0 adds the fusion's image-free [CLS] query to L_KD, and ``kd_center``
+takes L_KD's cosine on centred [CLS]; neither is the paper's, and the shipped students use
+none of the three (small-run results in the README).
 
 Two teacher modes give the same targets (the teacher is frozen and sees clean images):
 ``online`` runs the teacher's encoder and fusion on every batch; ``cached`` computes every
@@ -67,6 +70,13 @@ class StudentTrainConfig:
         weight_decay: AdamW weight decay.
         kd_weight: lambda_KD before the off-ramp.
         kd_hold: Share of the steps at ``kd_weight`` before the linear fall to 0.
+        query_kd_weight: Weight, inside the KD term, of the fusion's image-free [CLS] query
+            (:meth:`~s2g_bench.models.fusion.Fusion.query`): the squared error of the
+            student's against the teacher's text's, relative to the latter's squared norm
+            (0: the paper's KD on the fused [CLS] alone; see the module docstring).
+        kd_center: Take L_KD's cosine after subtracting the mean teacher [CLS] of the train
+            samples from both sides, so the part every command shares (cosine 0.87 between
+            two objects' commands on one image) does not dominate it; needs the cached mode.
         map_kd_weight: Weight of the map distillation term (0: the paper's loss): the squared
             error between the student's maps from its speech [CLS] and those its own decoder
             makes from the teacher's [CLS] (see :func:`map_distillation_loss`).
@@ -93,6 +103,8 @@ class StudentTrainConfig:
     weight_decay: float = 1e-4
     kd_weight: float = 10.0
     kd_hold: float = 0.5
+    query_kd_weight: float = 0.0
+    kd_center: bool = False
     map_kd_weight: float = 0.0
     teacher_mode: str = "cached"
     p_clean: float = 0.2
@@ -112,12 +124,17 @@ class StudentTrainConfig:
             raise ConfigError("epochs and speech_samples must be >= 1")
         if not 0.0 <= self.vocabulary_share <= 1.0:
             raise ConfigError(f"vocabulary_share must be in [0, 1], got {self.vocabulary_share}")
+        if self.kd_center and self.teacher_mode != "cached":
+            raise ConfigError(
+                "kd_center needs teacher_mode='cached' (the mean [CLS] is the table's)"
+            )
         if self.vocabulary not in VOCABULARIES:
             raise ConfigError(f"vocabulary must be one of {VOCABULARIES}, got {self.vocabulary!r}")
         if not 0.0 <= self.speed_perturb < 0.5:
             raise ConfigError(f"speed_perturb must be in [0, 0.5), got {self.speed_perturb}")
-        if self.map_kd_weight < 0.0:
-            raise ConfigError(f"map_kd_weight must be >= 0, got {self.map_kd_weight}")
+        for name in ("map_kd_weight", "query_kd_weight"):
+            if getattr(self, name) < 0.0:
+                raise ConfigError(f"{name} must be >= 0, got {getattr(self, name)}")
         if not 0.0 <= self.kd_hold <= 1.0:
             raise ConfigError(f"kd_hold must be in [0, 1], got {self.kd_hold}")
 
@@ -128,8 +145,9 @@ class StudentTrainConfig:
 
     def to_json(self) -> dict[str, Any]:
         d = asdict(self)
-        if not self.map_kd_weight:
-            del d["map_kd_weight"]  # runs and cards from before the term still resume and match
+        for name in ("map_kd_weight", "query_kd_weight", "kd_center"):
+            if not d[name]:
+                del d[name]  # runs and cards from before the term still resume and match
         d["model"] = self.model.to_json()
         return d
 
@@ -149,6 +167,22 @@ def map_distillation_loss(pred: torch.Tensor, target: torch.Tensor) -> torch.Ten
     target = target.detach()
     weight = 1.0 + (POSITIVE_WEIGHT - 1.0) * target[:, 0].clamp(0.0, 1.0)
     return ((pred - target).pow(2).sum(1) * weight).mean()
+
+
+@torch.no_grad()
+def teacher_query(teacher: torch.nn.Module, texts: list[str], batch: int = 256) -> torch.Tensor:
+    """(len(texts), 384) the fusion's image-free [CLS] query of each text (no image needed)."""
+    out = [
+        teacher.fusion.query(*teacher.text_tokens(texts[i : i + batch]))
+        for i in range(0, len(texts), batch)
+    ]
+    return torch.cat(out) if out else torch.zeros(0, 384)
+
+
+def query_loss(student_query: torch.Tensor, teacher_query: torch.Tensor) -> torch.Tensor:
+    """Mean of ``|q_s - q_t|^2 / |q_t|^2`` over the batch, queries (B, 384)."""
+    err = (student_query - teacher_query).pow(2).sum(-1)
+    return (err / teacher_query.pow(2).sum(-1).clamp(min=1e-8)).mean()
 
 
 @torch.no_grad()
@@ -239,18 +273,22 @@ def train_student(cfg: StudentTrainConfig, progress: bool = True) -> Path:
     ensure_speech(train.samples + val.samples + [{"speech": v} for v in vocab], progress=progress)
     val_teacher = teacher_cls_table(teacher, val)
     t_setup = time.time()
-    table = vocab_table = None
+    table = vocab_table = query_table = vocab_query_table = None
     if cfg.teacher_mode == "cached":
         table = teacher_cls_table(teacher, train, progress)
         vocab_table = teacher_cls_table(teacher, train, progress, vocab_texts)
+        if cfg.query_kd_weight:
+            query_table = teacher_query(teacher, [s["instruction"] for s in train.samples])
+            vocab_query_table = teacher_query(teacher, vocab_texts)
         del teacher  # the cached mode keeps only the tables
+    mean_cls = table.mean(0) if table is not None else None
     setup_seconds = time.time() - t_setup
     steps_per_epoch = len(list(make_loader(train, cfg.batch_size, 0).batch_sampler))
     total = steps_per_epoch * cfg.epochs
     for epoch in range(start, cfg.epochs):
         student.train()
         loader = make_loader(train, cfg.batch_size, seed=cfg.seed * 1000 + epoch)
-        t0, logs, map_logs = time.time(), [], []
+        t0, logs, map_logs, query_logs = time.time(), [], [], []
         bar = tqdm(loader, desc=f"epoch {epoch + 1}/{cfg.epochs}", disable=not progress)
         for k, batch in enumerate(bar):
             step = epoch * steps_per_epoch + k
@@ -292,7 +330,22 @@ def train_student(cfg: StudentTrainConfig, progress: bool = True) -> Path:
             )
             maps = student.decode([f[image_index] for f in feats], cls[: len(idx)])
             grasp = map_loss(maps, batch["maps"])
-            kd = (1.0 - F.cosine_similarity(cls, target_cls, dim=-1)).mean()
+            if cfg.kd_center:
+                kd = (
+                    1.0 - F.cosine_similarity(cls - mean_cls, target_cls - mean_cls, dim=-1)
+                ).mean()
+            else:
+                kd = (1.0 - F.cosine_similarity(cls, target_cls, dim=-1)).mean()
+            if cfg.query_kd_weight:
+                if table is not None:
+                    target_query = torch.cat(
+                        [query_table[batch["index"]], vocab_query_table[vocab_ids]]
+                    )
+                else:
+                    target_query = teacher_query(teacher, said)
+                q_kd = query_loss(student.speech_query(tokens), target_query)
+                kd = kd + cfg.query_kd_weight * q_kd
+                query_logs.append(float(q_kd.detach()))
             lam = kd_lambda(step, total, cfg.kd_weight, cfg.kd_hold)
             loss = grasp + lam * kd
             if cfg.map_kd_weight:
@@ -317,6 +370,7 @@ def train_student(cfg: StudentTrainConfig, progress: bool = True) -> Path:
                 "grasp_loss": float(grasp_mean),
                 "kd_loss": float(kd_mean),
                 **({"map_kd_loss": float(np.mean(map_logs))} if map_logs else {}),
+                **({"query_kd_loss": float(np.mean(query_logs))} if query_logs else {}),
                 "val": metrics,
                 "seconds": round(time.time() - t0, 1),
                 "setup_seconds": round(setup_seconds, 1),
