@@ -15,6 +15,7 @@ linear fall to 0 at the last step, so alignment leads and the grasp loss finishe
 (:func:`map_distillation_loss`). Cosine KD weighs every direction of the [CLS] alike, while the
 decoder's top-1 peak moves with a few of them; the map term weighs the [CLS] error by what it
 does to the grasp.
+
 ``query_kd_weight`` > 0 adds the fusion's image-free [CLS] query to L_KD, and ``kd_center``
 takes L_KD's cosine on centred [CLS]; neither is the paper's, and the shipped students use
 none of the three (small-run results in the README).
@@ -75,8 +76,9 @@ class StudentTrainConfig:
             student's against the teacher's text's, relative to the latter's squared norm
             (0: the paper's KD on the fused [CLS] alone; see the module docstring).
         kd_center: Take L_KD's cosine after subtracting the mean teacher [CLS] of the train
-            samples from both sides, so the part every command shares (cosine 0.87 between
-            two objects' commands on one image) does not dominate it; needs the cached mode.
+            samples from both sides, so the part every command shares (another object's command
+            still scores cosine 0.87 in ``diagnose``) does not dominate it; needs the cached
+            mode.
         map_kd_weight: Weight of the map distillation term (0: the paper's loss): the squared
             error between the student's maps from its speech [CLS] and those its own decoder
             makes from the teacher's [CLS] (see :func:`map_distillation_loss`).
