@@ -175,7 +175,7 @@ def add_subcommands(sub: argparse._SubParsersAction) -> None:
         "--map-kd-weight",
         type=float,
         default=0.0,
-        help="weight of the maps' distillation from the student's text-path maps (0: off)",
+        help="weight of the maps' pull to the student decoder's maps from the teacher's [CLS]",
     )
     p.add_argument("--teacher-mode", default="cached", choices=["online", "cached"])
     p.add_argument("--speed-perturb", type=float, default=0.1, help="clip speed in 1 +- s")

@@ -283,7 +283,7 @@ def train_student(cfg: StudentTrainConfig, progress: bool = True) -> Path:
             query_table = teacher_query(teacher, [s["instruction"] for s in train.samples])
             vocab_query_table = teacher_query(teacher, vocab_texts)
         del teacher  # the cached mode keeps only the tables
-    mean_cls = table.mean(0) if table is not None else None
+    mean_cls = table.mean(0) if cfg.kd_center else None  # kd_center implies the table
     setup_seconds = time.time() - t_setup
     steps_per_epoch = len(list(make_loader(train, cfg.batch_size, 0).batch_sampler))
     total = steps_per_epoch * cfg.epochs
