@@ -111,6 +111,10 @@ def test_fusion_query_is_image_free_and_fixes_the_cls():
             torch.testing.assert_close(fusion.norm(x[:, 0]), fusion(tokens, mask, feat))
         one = tokens[:1, : int(mask[0].sum())]  # the untrained projector is the identity
         torch.testing.assert_close(student.speech_query(one), query[:1])
+        feats = student.encode_image(_images(1))
+        cls, both_query = student.speech_cls_and_query(feats, one)  # one projection for both
+        torch.testing.assert_close(cls, student.speech_cls(feats, one))
+        torch.testing.assert_close(both_query, query[:1])
 
 
 def test_token_mixing_projector_starts_as_identity_and_mixes_once_trained():
@@ -262,7 +266,7 @@ def test_map_and_query_distillation_train_and_keep_older_configs(tiny_setup):
 
     root = tiny_setup
     assert "map_kd_weight" not in _cfg(root, root / "a").to_json()  # old runs still resume
-    assert "query_kd_weight" not in _cfg(root, root / "a").to_json()
+    assert "query_kd_weight" not in _cfg(root, root / "a", query_kd_weight=0.0).to_json()
     cached = train_student(_cfg(root, root / "q", query_kd_weight=1.0), progress=False)
     online = train_student(
         _cfg(root, root / "qo", query_kd_weight=1.0, teacher_mode="online"), progress=False

@@ -163,8 +163,8 @@ def add_subcommands(sub: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--query-kd-weight",
         type=float,
-        default=0.0,
-        help="weight of the KD on the fusion's image-free [CLS] query (0: off)",
+        default=0.3,
+        help="weight of the KD on the fusion's image-free [CLS] query (0: off, the paper's KD)",
     )
     p.add_argument(
         "--kd-center",
@@ -194,7 +194,7 @@ def add_subcommands(sub: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--projector-mixing",
         type=int,
-        default=1,
+        default=2,
         help="self-attention blocks before the MLP (0: the paper's per-token MLP)",
     )
     p.add_argument("--seed", type=int, default=0)

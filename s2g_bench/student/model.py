@@ -1,8 +1,8 @@
 """The Speech2Grasp student: the teacher's network hearing Whisper tokens through a projector.
 
 Speech path: frozen Whisper tiny.en -> [SUMMARY] + K [UTTER] tokens (B, K + 1, 384) (see
-:mod:`s2g_bench.speech.whisper_encoder`) -> :class:`Projector` (a token-mixing self-attention
-block, then an MLP with a skip; the paper has the MLP only, ``projector_mixing=0``) -> the
+:mod:`s2g_bench.speech.whisper_encoder`) -> :class:`Projector` (two token-mixing self-attention
+blocks, then an MLP with a skip; the paper has the MLP only, ``projector_mixing=0``) -> the
 teacher's fusion in place of the MiniLM text tokens -> the student's [CLS], injected as the
 teacher injects its own. Image path (``use_dwt``): the crop's Haar LL, LH and HL subbands (9
 channels at half resolution, HH discarded), after parameter-free wavelet shrinkage whose noise
@@ -54,7 +54,7 @@ class StudentConfig:
     use_dwt: bool = True
     k_utter: int = 8
     projector_hidden: int = 768
-    projector_mixing: int = 1
+    projector_mixing: int = 2
     trained_stages: int = 2
     shrink_threshold: float = 3.0
     shrink_ll_levels: int = 2
@@ -213,6 +213,14 @@ class Student(Teacher):
         tokens = self.project(speech)
         mask = torch.ones(tokens.shape[:2], dtype=torch.bool, device=tokens.device)
         return self.fusion.query(tokens, mask)
+
+    def speech_cls_and_query(
+        self, feats: list[torch.Tensor], speech: torch.Tensor
+    ) -> tuple[torch.Tensor, torch.Tensor]:
+        """:meth:`speech_cls` and :meth:`speech_query` (both (B, 384)) from one projection."""
+        tokens = self.project(speech)
+        mask = torch.ones(tokens.shape[:2], dtype=torch.bool, device=tokens.device)
+        return self.encode_cls(feats, tokens, mask), self.fusion.query(tokens, mask)
 
     def forward_speech(
         self,

@@ -16,9 +16,10 @@ linear fall to 0 at the last step, so alignment leads and the grasp loss finishe
 decoder's top-1 peak moves with a few of them; the map term weighs the [CLS] error by what it
 does to the grasp.
 
-``query_kd_weight`` > 0 adds the fusion's image-free [CLS] query to L_KD, and ``kd_center``
-takes L_KD's cosine on centred [CLS]; neither is the paper's, and the shipped students use
-none of the three (small-run results in the README).
+``query_kd_weight`` > 0 adds the fusion's image-free [CLS] query to L_KD (0.3 by default: the
+shipped students use it; 0 is the paper's loss), and ``kd_center`` takes L_KD's cosine on
+centred [CLS]; neither is the paper's, and the shipped students use neither ``kd_center`` nor
+the map term (small-run and full-scale results in the README).
 
 Two teacher modes give the same targets (the teacher is frozen and sees clean images):
 ``online`` runs the teacher's encoder and fusion on every batch; ``cached`` computes every
@@ -74,7 +75,8 @@ class StudentTrainConfig:
         query_kd_weight: Weight, inside the KD term, of the fusion's image-free [CLS] query
             (:meth:`~s2g_bench.models.fusion.Fusion.query`): the squared error of the
             student's against the teacher's text's, relative to the latter's squared norm
-            (0: the paper's KD on the fused [CLS] alone; see the module docstring).
+            (0: the paper's KD on the fused [CLS] alone; see the module docstring). Written to
+            the run's config only when > 0, so runs from before the term still resume with 0.
         kd_center: Take L_KD's cosine after subtracting the mean teacher [CLS] of the train
             samples from both sides, so the part every command shares (another object's command
             still scores cosine 0.87 in ``diagnose``) does not dominate it; needs the cached
@@ -105,7 +107,7 @@ class StudentTrainConfig:
     weight_decay: float = 1e-4
     kd_weight: float = 10.0
     kd_hold: float = 0.5
-    query_kd_weight: float = 0.0
+    query_kd_weight: float = 0.3
     kd_center: bool = False
     map_kd_weight: float = 0.0
     teacher_mode: str = "cached"
@@ -327,9 +329,11 @@ def train_student(cfg: StudentTrainConfig, progress: bool = True) -> Path:
                     teacher, batch["images"], said, torch.cat([image_index, vocab_index])
                 )
             feats = student.encode_image(batch["images"])
-            cls = student.speech_cls(
-                [f[torch.cat([image_index, vocab_index])] for f in feats], tokens
-            )
+            item_feats = [f[torch.cat([image_index, vocab_index])] for f in feats]
+            if cfg.query_kd_weight:
+                cls, query = student.speech_cls_and_query(item_feats, tokens)
+            else:
+                cls = student.speech_cls(item_feats, tokens)
             maps = student.decode([f[image_index] for f in feats], cls[: len(idx)])
             grasp = map_loss(maps, batch["maps"])
             if cfg.kd_center:
@@ -345,7 +349,7 @@ def train_student(cfg: StudentTrainConfig, progress: bool = True) -> Path:
                     )
                 else:
                     target_query = teacher_query(teacher, said)
-                q_kd = query_loss(student.speech_query(tokens), target_query)
+                q_kd = query_loss(query, target_query)
                 kd = kd + cfg.query_kd_weight * q_kd
                 query_logs.append(float(q_kd.detach()))
             lam = kd_lambda(step, total, cfg.kd_weight, cfg.kd_hold)
