@@ -381,3 +381,23 @@ def test_open_vocabulary_adds_the_category_names():
     assert set(others) < set(everything)
     with pytest.raises(ConfigError, match="vocabulary must be"):
         vocabulary_names("closed")
+
+
+@pytest.mark.parametrize(
+    "name", ["speech2grasp", "speech2grasp-nodwt", "speech2grasp-75", "speech2grasp-50"]
+)
+def test_shipped_card_command_gives_the_card_config(name):
+    """The command on a student's card still trains that card's config (defaults can move)."""
+    import shlex
+
+    from s2g_bench.cli import build_parser
+    from s2g_bench.policies import read_card
+    from s2g_bench.student.cli import train_config_from_args
+
+    card = read_card(name)
+    argv = shlex.split(card["command"])
+    assert argv[:2] == ["s2g-bench", "train-student"]
+    now = train_config_from_args(build_parser().parse_args(argv[1:])).to_json()
+    recorded = dict(card["train"])
+    now.pop("data"), recorded.pop("data")  # the dataset folder is the machine's
+    assert now == recorded

@@ -7,15 +7,17 @@ import json
 import sys
 from dataclasses import replace
 from pathlib import Path
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from s2g_bench.student.train import StudentTrainConfig
 
 
-def _cmd_train(args: argparse.Namespace) -> int:
-    from s2g_bench.data.dataset import load_data_config
-    from s2g_bench.student.model import Student, StudentConfig
-    from s2g_bench.student.policy import export_student
-    from s2g_bench.student.train import StudentTrainConfig, train_student
-    from s2g_bench.train.checkpoint import load_checkpoint
-    from s2g_bench.train.policy import load_teacher
+def train_config_from_args(args: argparse.Namespace) -> StudentTrainConfig:
+    """The run's config from ``train-student``'s parsed arguments (each shipped card's command
+    is tested to give that card's config)."""
+    from s2g_bench.student.model import StudentConfig
+    from s2g_bench.student.train import StudentTrainConfig
 
     model_cfg = StudentConfig(
         use_dwt=not args.no_dwt,
@@ -24,7 +26,7 @@ def _cmd_train(args: argparse.Namespace) -> int:
         k_utter=args.k_utter,
         projector_mixing=args.projector_mixing,
     )
-    cfg = StudentTrainConfig(
+    return StudentTrainConfig(
         data=str(args.data),
         out=str(args.out),
         teacher=args.teacher,
@@ -46,6 +48,18 @@ def _cmd_train(args: argparse.Namespace) -> int:
         seed=args.seed,
         threads=args.threads,
     )
+
+
+def _cmd_train(args: argparse.Namespace) -> int:
+    from s2g_bench.data.dataset import load_data_config
+    from s2g_bench.student.model import Student
+    from s2g_bench.student.policy import export_student
+    from s2g_bench.student.train import train_student
+    from s2g_bench.train.checkpoint import load_checkpoint
+    from s2g_bench.train.policy import load_teacher
+
+    cfg = train_config_from_args(args)
+    model_cfg = cfg.model
     last = train_student(cfg, progress=not args.quiet)
     if args.export:
         student = Student.from_teacher(load_teacher(args.teacher), model_cfg)
