@@ -1,9 +1,12 @@
-"""Speed of the world on this machine: reset, one grasp attempt, physics real-time factor.
+"""Speed of the world on this machine: reset, one grasp attempt, physics real-time factor,
+one top-down IK solve and one procedural object.
 
     python benchmarks/world_speed.py --episodes 30
 
 Targets (issue 2): reset to first observation at 224x224 within 100 ms median; one grasp
 attempt (plan, physics, next observation) within 0.5 s median; physics at least 10x real time.
+The IK and object figures were timed tests once (10 ms and 5 ms); wall-clock limits fail on a
+loaded machine, so they are printed here instead.
 """
 
 from __future__ import annotations
@@ -17,6 +20,37 @@ import numpy as np
 
 import s2g_bench  # noqa: F401
 from s2g_bench.bench.oracle import oracle_action
+from s2g_bench.sim import humanoid as H
+from s2g_bench.sim.ik import HandIK
+from s2g_bench.sim.objects import categories, sample_instance
+
+
+def ik_times() -> list[float]:
+    """Seconds per top-down IK solve over a grid of the workspace (both arms)."""
+    ik, times = HandIK(), []
+    for arm in H.ARMS:
+        lo, hi = H.ARM_Y_RANGE[arm]
+        ys = np.linspace(*H.WORKSPACE.y, 9)
+        for x in np.linspace(*H.WORKSPACE.x, 5):
+            for y in ys[(ys >= lo - 1e-9) & (ys <= hi + 1e-9)]:
+                for h in (0.02, 0.15):
+                    for yaw in np.deg2rad([0.0, 45.0, 90.0]):
+                        t0 = time.perf_counter()
+                        ik.solve_top_down(arm, np.array([x, y, H.TABLE_HEIGHT + h]), yaw)
+                        times.append(time.perf_counter() - t0)
+    return times
+
+
+def object_seconds(rounds: int = 3) -> float:
+    """Mean seconds to generate one object instance (every category, warm caches)."""
+    names = categories()
+    for c in names:
+        sample_instance(c, np.random.default_rng(99))
+    t0 = time.perf_counter()
+    for seed in range(rounds):
+        for c in names:
+            sample_instance(c, np.random.default_rng(seed + 100))
+    return (time.perf_counter() - t0) / (rounds * len(names))
 
 
 def main() -> None:
@@ -61,6 +95,12 @@ def main() -> None:
         f"physics: {steps / wall:.0f} steps/s = {rtf:.1f}x real time at "
         f"{world.model.opt.timestep * 1000:.0f} ms steps   (target >= 10x)"
     )
+    ik = ik_times()
+    print(
+        f"top-down IK solve: median {ms(ik):.2f} ms, p90 {1000 * np.percentile(ik, 90):.2f} ms "
+        f"over {len(ik)} targets   (was <= 10 ms median)"
+    )
+    print(f"object generation: {1000 * object_seconds():.2f} ms an instance   (was <= 5 ms)")
     env.close()
 
 

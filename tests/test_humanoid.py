@@ -224,24 +224,17 @@ def test_home_posture_holds_in_physics(scene):
 def test_ik_reaches_the_workspace_top_down(ik):
     xs = np.linspace(*H.WORKSPACE.x, 5)
     ys = np.linspace(*H.WORKSPACE.y, 9)
-    solved, total, times = 0, 0, []
+    solved, total = 0, 0
     for arm in H.ARMS:
         lo, hi = H.ARM_Y_RANGE[arm]
         for x in xs:
             for y in ys[(ys >= lo - 1e-9) & (ys <= hi + 1e-9)]:
                 for h in (0.02, 0.15):
                     for yaw in np.deg2rad([0.0, 45.0, 90.0]):
-                        t0 = time.perf_counter()
                         r = ik.solve_top_down(arm, np.array([x, y, H.TABLE_HEIGHT + h]), yaw)
-                        times.append(time.perf_counter() - t0)
                         total += 1
                         solved += r.converged
-    share = solved / total
-    print(f"\nIK top-down: {solved}/{total} = {share:.1%} solved, median "
-          f"{1e3 * np.median(times):.2f} ms, p90 {1e3 * np.percentile(times, 90):.2f} ms, "
-          f"max {1e3 * np.max(times):.1f} ms")  # fmt: skip
-    assert share >= 0.95
-    assert np.median(times) < 0.010
+    assert solved / total >= 0.95  # its speed: benchmarks/world_speed.py
 
 
 def test_ik_result_is_consistent_and_respects_limits(ik, scene):

@@ -7,7 +7,6 @@ Grasp widths and heights are re-measured here by ray casting against the pieces'
 from __future__ import annotations
 
 import json
-import time
 
 import mujoco
 import numpy as np
@@ -358,15 +357,3 @@ def test_add_to_spec_names_bits_and_mass():
         assert np.allclose(geom.friction, [part.friction, 0.01, 0.001])
         assert np.allclose(geom.rgba, part.rgba)
     assert model.ngeom == 1 + sum(len(inst.pieces) for inst in insts)
-
-
-def test_generation_is_fast():
-    for c in ALL:  # warm caches
-        sample_instance(c, np.random.default_rng(99))
-    start, n = time.perf_counter(), 0
-    for seed in range(3):
-        for c in ALL:
-            sample_instance(c, np.random.default_rng(seed + 100))
-            n += 1
-    per_instance = (time.perf_counter() - start) / n
-    assert per_instance < 5e-3, f"{per_instance * 1e3:.2f} ms per instance"
