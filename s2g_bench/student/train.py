@@ -16,10 +16,10 @@ linear fall to 0 at the last step, so alignment leads and the grasp loss finishe
 decoder's top-1 peak moves with a few of them; the map term weighs the [CLS] error by what it
 does to the grasp.
 
-``query_kd_weight`` > 0 adds the fusion's image-free [CLS] query to L_KD (0.3 by default: the
-shipped students use it; 0 is the paper's loss), and ``kd_center`` takes L_KD's cosine on
-centred [CLS]; neither is the paper's, and the shipped students use neither ``kd_center`` nor
-the map term (small-run and full-scale results in the README).
+``query_kd_weight`` > 0 adds the fusion's image-free [CLS] query to L_KD (0.3 by default, as
+the shipped ``speech2grasp``; 0 is the paper's loss, as the ablation students of the previous
+recipe), and ``kd_center`` takes L_KD's cosine on centred [CLS]; neither is the paper's, and no
+shipped student uses ``kd_center`` or the map term (results in the README).
 
 Two teacher modes give the same targets (the teacher is frozen and sees clean images):
 ``online`` runs the teacher's encoder and fusion on every batch; ``cached`` computes every
