@@ -28,16 +28,10 @@ from s2g_bench.sim.objects import categories, sample_instance
 def ik_times() -> list[float]:
     """Seconds per top-down IK solve over a grid of the workspace (both arms)."""
     ik, times = HandIK(), []
-    for arm in H.ARMS:
-        lo, hi = H.ARM_Y_RANGE[arm]
-        ys = np.linspace(*H.WORKSPACE.y, 9)
-        for x in np.linspace(*H.WORKSPACE.x, 5):
-            for y in ys[(ys >= lo - 1e-9) & (ys <= hi + 1e-9)]:
-                for h in (0.02, 0.15):
-                    for yaw in np.deg2rad([0.0, 45.0, 90.0]):
-                        t0 = time.perf_counter()
-                        ik.solve_top_down(arm, np.array([x, y, H.TABLE_HEIGHT + h]), yaw)
-                        times.append(time.perf_counter() - t0)
+    for arm, pos, yaw in H.top_down_targets():
+        t0 = time.perf_counter()
+        ik.solve_top_down(arm, pos, yaw)
+        times.append(time.perf_counter() - t0)
     return times
 
 

@@ -222,19 +222,9 @@ def test_home_posture_holds_in_physics(scene):
 
 
 def test_ik_reaches_the_workspace_top_down(ik):
-    xs = np.linspace(*H.WORKSPACE.x, 5)
-    ys = np.linspace(*H.WORKSPACE.y, 9)
-    solved, total = 0, 0
-    for arm in H.ARMS:
-        lo, hi = H.ARM_Y_RANGE[arm]
-        for x in xs:
-            for y in ys[(ys >= lo - 1e-9) & (ys <= hi + 1e-9)]:
-                for h in (0.02, 0.15):
-                    for yaw in np.deg2rad([0.0, 45.0, 90.0]):
-                        r = ik.solve_top_down(arm, np.array([x, y, H.TABLE_HEIGHT + h]), yaw)
-                        total += 1
-                        solved += r.converged
-    assert solved / total >= 0.95  # its speed: benchmarks/world_speed.py
+    targets = H.top_down_targets()
+    solved = sum(ik.solve_top_down(arm, pos, yaw).converged for arm, pos, yaw in targets)
+    assert len(targets) == 360 and solved / len(targets) >= 0.95  # speed: world_speed.py
 
 
 def test_ik_result_is_consistent_and_respects_limits(ik, scene):

@@ -98,6 +98,32 @@ WORKSPACE = Workspace(x=(0.28, 0.48), y=(-0.20, 0.20))
 ARM_Y_RANGE: dict[str, tuple[float, float]] = {"left": (-0.05, 0.20), "right": (-0.20, 0.05)}
 
 
+def top_down_targets(
+    nx: int = 5, ny: int = 9, heights: tuple[float, ...] = (0.02, 0.15)
+) -> list[tuple[str, np.ndarray, float]]:
+    """A grid of top-down reach targets over :data:`WORKSPACE`, each arm on its own side.
+
+    Args:
+        nx: Grid points along x (forward).
+        ny: Grid points along y, before each arm keeps those in :data:`ARM_Y_RANGE`.
+        heights: Target heights above the table top, metres.
+
+    Returns:
+        ``(arm, position, yaw)`` triples: position (3,) in the world frame, metres; yaw of
+        the gripper about the vertical in radians (0, 45 and 90 degrees).
+    """
+    xs, ys = np.linspace(*WORKSPACE.x, nx), np.linspace(*WORKSPACE.y, ny)
+    targets = []
+    for arm in ARMS:
+        lo, hi = ARM_Y_RANGE[arm]
+        for x in xs:
+            for y in ys[(ys >= lo - 1e-9) & (ys <= hi + 1e-9)]:
+                for h in heights:
+                    for yaw in np.deg2rad([0.0, 45.0, 90.0]):
+                        targets.append((arm, np.array([x, y, TABLE_HEIGHT + h]), float(yaw)))
+    return targets
+
+
 def arm_for(y: float) -> str:
     """The arm that grasps at world ``y`` by default: the left arm for y >= 0, else the right."""
     return "left" if y >= 0.0 else "right"

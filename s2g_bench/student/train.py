@@ -235,6 +235,118 @@ def peak_rss_mb() -> float:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
 
 
+class TeacherTargets:
+    """The teacher's side of L_KD for a run's batches.
+
+    In the ``cached`` mode every train sample's and vocabulary command's [CLS] (and, with
+    ``query_kd_weight`` > 0, image-free query) is computed once here and the teacher is not
+    kept; in the ``online`` mode each batch runs the teacher.
+
+    Args:
+        cfg: The run's config (``teacher_mode``, ``query_kd_weight``, ``kd_center``).
+        teacher: The frozen teacher.
+        train: The speech samples.
+        vocab_texts: The KD-only commands; command ``v`` goes with train sample ``v``'s image.
+        progress: Progress bars while the tables are computed.
+    """
+
+    def __init__(
+        self,
+        cfg: StudentTrainConfig,
+        teacher: torch.nn.Module,
+        train: GraspDataset,
+        vocab_texts: list[str],
+        progress: bool = True,
+    ) -> None:
+        self.vocab_texts = vocab_texts
+        self.teacher: torch.nn.Module | None = teacher
+        self.cls_table = self.vocab_cls_table = self.query_table = self.vocab_query_table = None
+        if cfg.teacher_mode == "cached":
+            self.cls_table = teacher_cls_table(teacher, train, progress)
+            self.vocab_cls_table = teacher_cls_table(teacher, train, progress, vocab_texts)
+            if cfg.query_kd_weight:
+                self.query_table = teacher_query(teacher, [s["instruction"] for s in train.samples])
+                self.vocab_query_table = teacher_query(teacher, vocab_texts)
+            self.teacher = None  # the cached mode keeps only the tables
+        # kd_center implies the cached mode (checked by the config).
+        self.mean_cls = self.cls_table.mean(0) if cfg.kd_center else None
+
+    def _said(self, batch: dict[str, Any], vocab_ids: torch.Tensor) -> list[str]:
+        return list(batch["instructions"]) + [self.vocab_texts[v] for v in vocab_ids.tolist()]
+
+    def cls(self, batch: dict[str, Any], vocab_ids: torch.Tensor, heard: list[int]) -> torch.Tensor:
+        """(B + V, 384) the batch's items' [CLS], then its V vocabulary commands' (their
+        images: items ``heard``)."""
+        if self.teacher is None:
+            return torch.cat([self.cls_table[batch["index"]], self.vocab_cls_table[vocab_ids]])
+        image_index = batch["image_index"]
+        return teacher_cls(
+            self.teacher,
+            batch["images"],
+            self._said(batch, vocab_ids),
+            torch.cat([image_index, image_index[heard]]),
+        )
+
+    def query(self, batch: dict[str, Any], vocab_ids: torch.Tensor) -> torch.Tensor:
+        """(B + V, 384) the same texts' image-free [CLS] queries."""
+        if self.teacher is None:
+            return torch.cat([self.query_table[batch["index"]], self.vocab_query_table[vocab_ids]])
+        return teacher_query(self.teacher, self._said(batch, vocab_ids))
+
+
+def kd_loss(
+    cfg: StudentTrainConfig,
+    cls: torch.Tensor,
+    target_cls: torch.Tensor,
+    query: torch.Tensor | None = None,
+    target_query: torch.Tensor | None = None,
+    mean_cls: torch.Tensor | None = None,
+) -> tuple[torch.Tensor, torch.Tensor | None]:
+    """L_KD on [CLS] (B, 384): 1 - cosine (on centred [CLS] with ``mean_cls``), plus
+    ``query_kd_weight`` times :func:`query_loss` when queries are given.
+
+    Returns:
+        L_KD and the query term alone (None without queries).
+    """
+    if mean_cls is not None:
+        cls, target_cls = cls - mean_cls, target_cls - mean_cls
+    kd = (1.0 - F.cosine_similarity(cls, target_cls, dim=-1)).mean()
+    if query is None:
+        return kd, None
+    q_kd = query_loss(query, target_query)
+    return kd + cfg.query_kd_weight * q_kd, q_kd
+
+
+def batch_clips(
+    cfg: StudentTrainConfig,
+    train: GraspDataset,
+    vocab: list[dict[str, Any]],
+    idx: list[int],
+    vocab_ids: list[int],
+    epoch: int,
+) -> list[np.ndarray]:
+    """The batch's augmented clips: items ``idx`` of ``train``, then vocabulary commands
+    ``vocab_ids``, each seeded by (seed, epoch, item) so a resumed run hears the same."""
+    items = [
+        augmented(
+            sample_speech(train.samples[i]),
+            stable_seed(cfg.seed, epoch, i),
+            cfg.p_clean,
+            cfg.speed_perturb,
+        )
+        for i in idx
+    ]
+    return items + [
+        augmented(
+            sample_speech({"speech": vocab[v]}),
+            stable_seed(cfg.seed, epoch, "vocabulary", v),
+            cfg.p_clean,
+            cfg.speed_perturb,
+        )
+        for v in vocab_ids
+    ]
+
+
 def train_student(cfg: StudentTrainConfig, progress: bool = True) -> Path:
     """Trains (or resumes) a student; returns the newest checkpoint's JSON path."""
     from tqdm import tqdm
@@ -277,15 +389,8 @@ def train_student(cfg: StudentTrainConfig, progress: bool = True) -> Path:
     ensure_speech(train.samples + val.samples + [{"speech": v} for v in vocab], progress=progress)
     val_teacher = teacher_cls_table(teacher, val)
     t_setup = time.time()
-    table = vocab_table = query_table = vocab_query_table = None
-    if cfg.teacher_mode == "cached":
-        table = teacher_cls_table(teacher, train, progress)
-        vocab_table = teacher_cls_table(teacher, train, progress, vocab_texts)
-        if cfg.query_kd_weight:
-            query_table = teacher_query(teacher, [s["instruction"] for s in train.samples])
-            vocab_query_table = teacher_query(teacher, vocab_texts)
-        del teacher  # the cached mode keeps only the tables
-    mean_cls = table.mean(0) if cfg.kd_center else None  # kd_center implies the table
+    targets = TeacherTargets(cfg, teacher, train, vocab_texts, progress)
+    del teacher  # the cached mode keeps only the tables
     setup_seconds = time.time() - t_setup
     steps_per_epoch = len(list(make_loader(train, cfg.batch_size, 0).batch_sampler))
     total = steps_per_epoch * cfg.epochs
@@ -301,56 +406,23 @@ def train_student(cfg: StudentTrainConfig, progress: bool = True) -> Path:
             idx = batch["index"].tolist()
             heard = [j for j, i in enumerate(idx) if i < n_vocab]  # items with a vocab command
             vocab_ids = batch["index"][heard]
-            clips = [
-                augmented(
-                    sample_speech(train.samples[i]),
-                    stable_seed(cfg.seed, epoch, i),
-                    cfg.p_clean,
-                    cfg.speed_perturb,
-                )
-                for i in idx
-            ] + [
-                augmented(
-                    sample_speech({"speech": vocab[v]}),
-                    stable_seed(cfg.seed, epoch, "vocabulary", v),
-                    cfg.p_clean,
-                    cfg.speed_perturb,
-                )
-                for v in vocab_ids.tolist()
-            ]
+            clips = batch_clips(cfg, train, vocab, idx, vocab_ids.tolist(), epoch)
             tokens = speech_tokens(clips, cfg.model.k_utter)
             image_index = batch["image_index"]
-            vocab_index = image_index[heard]
-            if table is not None:
-                target_cls = torch.cat([table[batch["index"]], vocab_table[vocab_ids]])
-            else:
-                said = list(batch["instructions"]) + [vocab_texts[v] for v in vocab_ids.tolist()]
-                target_cls = teacher_cls(
-                    teacher, batch["images"], said, torch.cat([image_index, vocab_index])
-                )
+            target_cls = targets.cls(batch, vocab_ids, heard)
             feats = student.encode_image(batch["images"])
-            item_feats = [f[torch.cat([image_index, vocab_index])] for f in feats]
+            item_feats = [f[torch.cat([image_index, image_index[heard]])] for f in feats]
+            query = target_query = None
             if cfg.query_kd_weight:
                 cls, query = student.speech_cls_and_query(item_feats, tokens)
             else:
                 cls = student.speech_cls(item_feats, tokens)
             maps = student.decode([f[image_index] for f in feats], cls[: len(idx)])
             grasp = map_loss(maps, batch["maps"])
-            if cfg.kd_center:
-                kd = (
-                    1.0 - F.cosine_similarity(cls - mean_cls, target_cls - mean_cls, dim=-1)
-                ).mean()
-            else:
-                kd = (1.0 - F.cosine_similarity(cls, target_cls, dim=-1)).mean()
-            if cfg.query_kd_weight:
-                if table is not None:
-                    target_query = torch.cat(
-                        [query_table[batch["index"]], vocab_query_table[vocab_ids]]
-                    )
-                else:
-                    target_query = teacher_query(teacher, said)
-                q_kd = query_loss(query, target_query)
-                kd = kd + cfg.query_kd_weight * q_kd
+            if query is not None:
+                target_query = targets.query(batch, vocab_ids)
+            kd, q_kd = kd_loss(cfg, cls, target_cls, query, target_query, targets.mean_cls)
+            if q_kd is not None:
                 query_logs.append(float(q_kd.detach()))
             lam = kd_lambda(step, total, cfg.kd_weight, cfg.kd_hold)
             loss = grasp + lam * kd
