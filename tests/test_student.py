@@ -13,7 +13,7 @@ from s2g_bench.errors import CheckpointError, ConfigError
 from s2g_bench.models.teacher import Teacher, TeacherConfig
 from s2g_bench.student.dwt import denoised_subbands, haar_inverse, haar_subbands, stem_from_rgb
 from s2g_bench.student.model import Student, StudentConfig
-from s2g_bench.student.train import StudentTrainConfig, kd_lambda, kd_loss, query_loss
+from s2g_bench.student.train import kd_lambda, kd_loss, query_loss
 
 SMALL = TeacherConfig(widths=(4, 8, 8, 16))
 
@@ -176,17 +176,16 @@ def test_kd_lambda_off_ramp():
 
 
 def test_kd_loss_is_one_minus_cosine_plus_the_weighted_query_term():
-    cfg = StudentTrainConfig(data="unused", out="unused", query_kd_weight=0.3)
     g = torch.Generator().manual_seed(0)
     a, b, mean = (torch.randn(5, 384, generator=g) for _ in range(3))
-    kd, q = kd_loss(cfg, a, a)
+    kd, q = kd_loss(a, a)
     assert q is None and abs(float(kd)) < 1e-6
-    assert abs(float(kd_loss(cfg, a, -a)[0]) - 2.0) < 1e-6
+    assert abs(float(kd_loss(a, -a)[0]) - 2.0) < 1e-6
     expected = (1 - F.cosine_similarity(a, b, dim=-1)).mean()
-    torch.testing.assert_close(kd_loss(cfg, a, b)[0], expected)
+    torch.testing.assert_close(kd_loss(a, b)[0], expected)
     # Centring subtracts the same vector from both sides before the cosine.
-    torch.testing.assert_close(kd_loss(cfg, a + mean, b + mean, mean_cls=mean)[0], expected)
-    kd, q = kd_loss(cfg, a, b, query=2 * b, target_query=b)
+    torch.testing.assert_close(kd_loss(a + mean, b + mean, mean_cls=mean)[0], expected)
+    kd, q = kd_loss(a, b, query=2 * b, target_query=b, query_weight=0.3)
     torch.testing.assert_close(q, torch.tensor(1.0))  # |2b - b|^2 / |b|^2
     torch.testing.assert_close(kd, expected + 0.3)
     torch.testing.assert_close(query_loss(b, b), torch.tensor(0.0))

@@ -274,18 +274,20 @@ class TeacherTargets:
     def _said(self, batch: dict[str, Any], vocab_ids: torch.Tensor) -> list[str]:
         return list(batch["instructions"]) + [self.vocab_texts[v] for v in vocab_ids.tolist()]
 
-    def cls(self, batch: dict[str, Any], vocab_ids: torch.Tensor, heard: list[int]) -> torch.Tensor:
-        """(B + V, 384) the batch's items' [CLS], then its V vocabulary commands' (their
-        images: items ``heard``)."""
+    def cls(
+        self, batch: dict[str, Any], vocab_ids: torch.Tensor, said_image: torch.Tensor
+    ) -> torch.Tensor:
+        """(B + V, 384) the batch's items' [CLS], then its V vocabulary commands'.
+
+        Args:
+            batch: The loader's batch.
+            vocab_ids: (V,) the vocabulary commands heard with it.
+            said_image: (B + V,) index into ``batch["images"]`` of each command's image (used
+                by the online teacher only).
+        """
         if self.teacher is None:
             return torch.cat([self.cls_table[batch["index"]], self.vocab_cls_table[vocab_ids]])
-        image_index = batch["image_index"]
-        return teacher_cls(
-            self.teacher,
-            batch["images"],
-            self._said(batch, vocab_ids),
-            torch.cat([image_index, image_index[heard]]),
-        )
+        return teacher_cls(self.teacher, batch["images"], self._said(batch, vocab_ids), said_image)
 
     def query(self, batch: dict[str, Any], vocab_ids: torch.Tensor) -> torch.Tensor:
         """(B + V, 384) the same texts' image-free [CLS] queries."""
@@ -295,15 +297,15 @@ class TeacherTargets:
 
 
 def kd_loss(
-    cfg: StudentTrainConfig,
     cls: torch.Tensor,
     target_cls: torch.Tensor,
     query: torch.Tensor | None = None,
     target_query: torch.Tensor | None = None,
+    query_weight: float = 0.0,
     mean_cls: torch.Tensor | None = None,
 ) -> tuple[torch.Tensor, torch.Tensor | None]:
     """L_KD on [CLS] (B, 384): 1 - cosine (on centred [CLS] with ``mean_cls``), plus
-    ``query_kd_weight`` times :func:`query_loss` when queries are given.
+    ``query_weight`` times :func:`query_loss` when queries are given.
 
     Returns:
         L_KD and the query term alone (None without queries).
@@ -314,7 +316,7 @@ def kd_loss(
     if query is None:
         return kd, None
     q_kd = query_loss(query, target_query)
-    return kd + cfg.query_kd_weight * q_kd, q_kd
+    return kd + query_weight * q_kd, q_kd
 
 
 def batch_clips(
@@ -409,9 +411,10 @@ def train_student(cfg: StudentTrainConfig, progress: bool = True) -> Path:
             clips = batch_clips(cfg, train, vocab, idx, vocab_ids.tolist(), epoch)
             tokens = speech_tokens(clips, cfg.model.k_utter)
             image_index = batch["image_index"]
-            target_cls = targets.cls(batch, vocab_ids, heard)
+            said_image = torch.cat([image_index, image_index[heard]])
+            target_cls = targets.cls(batch, vocab_ids, said_image)
             feats = student.encode_image(batch["images"])
-            item_feats = [f[torch.cat([image_index, image_index[heard]])] for f in feats]
+            item_feats = [f[said_image] for f in feats]
             query = target_query = None
             if cfg.query_kd_weight:
                 cls, query = student.speech_cls_and_query(item_feats, tokens)
@@ -421,7 +424,9 @@ def train_student(cfg: StudentTrainConfig, progress: bool = True) -> Path:
             grasp = map_loss(maps, batch["maps"])
             if query is not None:
                 target_query = targets.query(batch, vocab_ids)
-            kd, q_kd = kd_loss(cfg, cls, target_cls, query, target_query, targets.mean_cls)
+            kd, q_kd = kd_loss(
+                cls, target_cls, query, target_query, cfg.query_kd_weight, targets.mean_cls
+            )
             if q_kd is not None:
                 query_logs.append(float(q_kd.detach()))
             lam = kd_lambda(step, total, cfg.kd_weight, cfg.kd_hold)
