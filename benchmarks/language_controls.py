@@ -8,7 +8,9 @@ On test scenes with 3 or more objects, for every sample:
 - ``swapped``: the same image with the instruction of *another* object of the scene (the next
   sample of that scene): ``on_other_object`` is the share of predicted centres on that object's
   pixels (segmentation mask), ``other_success`` the metric against its rectangles and
-  ``on_original_object`` the share that stayed on the first target.
+  ``on_original_object`` the share that stayed on the first target. The pairs cycle through
+  a scene's samples, so each swapped prediction is the named prediction of the other sample
+  (same image, same text) and ``on_other_object`` equals ``named_on_target_object``.
 
 Targets: seen ``named`` success at least twice the ablation's; ``on_other_object`` above 0.5.
 Results print as JSON; ``--update-card`` stores them in both policies' ``card.json`` (and
