@@ -347,6 +347,9 @@ def test_diagnose_writes_its_figures(tiny_setup, tmp_path):
     assert saved["samples"] == len(ds) == 8
     assert 0.0 <= saved["matched_beats_shuffled"] <= 1.0
     assert set(saved["by_category_split"]) == {"seen"}
+    margin = saved["teacher_margin"]  # the teacher's own [CLS] shift from the shuffled text
+    assert margin["lost"] == round((1 - saved["matched_beats_shuffled"]) * len(ds))
+    assert 0.0 < margin["median"] <= 2.0 and 0.0 <= margin["matched_error_exceeds_margin"] <= 1.0
     assert (
         result["worst_cell"]["voice"] == "joe_deep"
         and saved["grid"]["joe_deep"]["babble"]["n"] == 4

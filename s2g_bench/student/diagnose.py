@@ -42,6 +42,48 @@ def shuffled_order(keys: Sequence[str], seed: int = 0) -> np.ndarray:
     return order
 
 
+def teacher_margin(
+    teacher: torch.nn.Module,
+    ds: GraspDataset,
+    t_cls: torch.Tensor,
+    order: np.ndarray,
+    matched: np.ndarray,
+    shuffled: np.ndarray,
+    progress: bool = False,
+) -> dict[str, Any]:
+    """How far the teacher's own [CLS] moves when the shuffled command replaces the true one.
+
+    The margin ``1 - cos(teacher [CLS] with the shuffled text, with the true text)`` (per
+    item) is the room the student's matched error ``1 - matched`` has: a student output on the
+    shuffled speech near the teacher's shuffled-text [CLS] beats a matched one farther away.
+
+    Args:
+        teacher: The frozen teacher.
+        ds: The split.
+        t_cls: (N, 384) the teacher's [CLS] with the true texts.
+        order: (N,) the shuffled permutation.
+        matched: (N,) the student's matched cosine.
+        shuffled: (N,) its shuffled cosine.
+        progress: A progress bar.
+
+    Returns:
+        The margin's median over all items, over those matched beats shuffled on (won) and
+        over the others (lost), their count, and the share of items whose matched error
+        exceeds the margin.
+    """
+    texts = [ds.samples[j]["instruction"] for j in order]
+    t_shuffled = teacher_cls_table(teacher, ds, progress, texts)
+    margin = 1.0 - F.cosine_similarity(t_shuffled, t_cls, dim=-1).numpy()
+    won = matched > shuffled
+    return {
+        "median": float(np.median(margin)),
+        "median_won": float(np.median(margin[won])) if won.any() else None,
+        "median_lost": float(np.median(margin[~won])) if (~won).any() else None,
+        "lost": int((~won).sum()),
+        "matched_error_exceeds_margin": float(np.mean(1.0 - matched > margin)),
+    }
+
+
 def _stats(cos: np.ndarray) -> dict[str, float]:
     return {
         "mean": float(cos.mean()),
@@ -91,6 +133,9 @@ def diagnose(
         # the same comparison before projection (the paper: 50.7%)
         "unprojected_matched_beats_shuffled": float(
             np.mean(cos["unprojected"] > _cos(raw_shuffled, t_cls))
+        ),
+        "teacher_margin": teacher_margin(
+            teacher, ds, t_cls, order, cos["matched"], cos["shuffled"], progress
         ),
     }
     splits = np.array([s["category_split"] for s in ds.samples])
