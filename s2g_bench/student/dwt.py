@@ -15,8 +15,7 @@ behaviour minus the HH content and adapts its first layers from there.
 a deviation from the paper, which only discards HH: with this project's detector, trained from
 scratch on clean renders, dropping HH alone barely helps under the paper's Poisson-Gaussian
 noise (the shipped student's plain subbands: test H 0.045 against the teacher's 0.039 at
-the severe level). The discarded HH gives
-the noise level, sigma = median(|HH|) / 0.6745 per image and channel; LH and HL are
+the severe level). The discarded HH gives the noise level, sigma = median(|HH|) / 0.6745 per image and channel; LH and HL are
 soft-thresholded at ``threshold * sigma`` and LL is denoised the same way through
 ``ll_levels`` further Haar levels. Nothing is learned and nothing is trained on noise: on a
 clean render more than half of HH is exactly zero, so sigma is 0 and the subbands pass
