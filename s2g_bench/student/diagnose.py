@@ -7,9 +7,9 @@ a different object (shuffled: a rephrasing of the same object's command, "pick u
 "grasp the mug", is no mismatch, and its teacher [CLS] is nearly the same); it reports mean/std
 cosine similarity, the share of samples where matched beats shuffled (also per seen / unseen
 category), the teacher's own [CLS] margin between the true and the shuffled command
-(:func:`teacher_margin`), and the same (matched) per voice and per acoustic condition. It writes
-``diagnose.json`` and three PNGs: the KDE of the three variants, a t-SNE of teacher / unprojected / projected
-embeddings, and one KDE per acoustic condition with a curve per voice.
+(:func:`teacher_margin`), and the same (matched) per voice and per acoustic condition. It
+writes ``diagnose.json`` and three PNGs: the KDE of the three variants, a t-SNE of teacher /
+unprojected / projected embeddings, and one KDE per acoustic condition with a curve per voice.
 """
 
 from __future__ import annotations

@@ -11,15 +11,16 @@ features whenever HH is zero: the Haar transform is orthonormal, so every 2x2 bl
 is a fixed combination of its four coefficients. The student starts from the teacher's
 behaviour minus the HH content and adapts its first layers from there.
 
-:func:`denoised_subbands` adds wavelet shrinkage (Donoho and Johnstone's soft thresholding),
-a deviation from the paper, which only discards HH: with this project's detector, trained from
+:func:`denoised_subbands` adds wavelet shrinkage (Donoho and Johnstone's soft thresholding), a
+deviation from the paper, which only discards HH: with this project's detector, trained from
 scratch on clean renders, dropping HH alone barely helps under the paper's Poisson-Gaussian
-noise (the shipped student's plain subbands: test H 0.045 against the teacher's 0.039 at
-the severe level). The discarded HH gives the noise level, sigma = median(|HH|) / 0.6745 per image and channel; LH and HL are
-soft-thresholded at ``threshold * sigma`` and LL is denoised the same way through
-``ll_levels`` further Haar levels. Nothing is learned and nothing is trained on noise: on a
-clean render more than half of HH is exactly zero, so sigma is 0 and the subbands pass
-unchanged (bit for bit), which keeps training on clean images identical with or without it.
+noise (the shipped student's plain subbands: test H 0.045 against the teacher's 0.039 at the
+severe level). The discarded HH gives the noise level, sigma = median(|HH|) / 0.6745 per image
+and channel; LH and HL are soft-thresholded at ``threshold * sigma`` and LL is denoised the
+same way through ``ll_levels`` further Haar levels. Nothing is learned and nothing is trained
+on noise: on a clean render more than half of HH is exactly zero, so sigma is 0 and the
+subbands pass unchanged (bit for bit), which keeps training on clean images identical with or
+without it.
 """
 
 from __future__ import annotations
