@@ -35,6 +35,40 @@ def test_maps_round_trip():
         assert maps[0].max() == 1.0 and np.all(np.abs(maps[1:3]) <= 1) and maps[3].max() <= 1
 
 
+def test_hflip_mirrors_images_and_grasps_inside_the_crop():
+    import torch
+
+    from s2g_bench.data.augment import hflip_batch
+
+    crop = (40, 16, 160, 192)  # (top, left, height, width): mirrored about x = 16 + 96
+    rects = [np.array([[70.0, 90.0, 0.5, 24.0, 12.0]]), np.array([[150.0, 120.0, -1.2, 20, 10]])]
+
+    def maps_of(r):
+        r = r.copy()
+        r[:, :2] -= (crop[1], crop[0])
+        return rects_to_maps(r, (80, 96), 0.5)
+
+    images = torch.randint(0, 256, (2, 3, 224, 224), dtype=torch.uint8)
+    maps = torch.from_numpy(np.stack([maps_of(r) for r in rects]))
+    flipped_images, flipped_maps = hflip_batch(
+        images, maps, torch.tensor([0, 1]), np.array([True, False]), crop
+    )
+    inside = slice(crop[1], crop[1] + crop[3])
+    assert torch.equal(flipped_images[0, ..., inside], images[0, ..., inside].flip(-1))
+    assert torch.equal(flipped_images[0, ..., : crop[1]], images[0, ..., : crop[1]])
+    assert torch.equal(flipped_images[1], images[1]) and torch.equal(flipped_maps[1], maps[1])
+    # The mirrored maps decode to the mirrored rectangle: x -> 2 * 112 - x, angle -> -angle.
+    back = maps_to_rects(flipped_maps[0].numpy(), 0.5, height_ratio=0.5)[0]
+    back[:2] += (crop[1], crop[0])
+    mirrored = rects[0].copy()
+    mirrored[:, 0] = 2 * (crop[1] + crop[3] / 2) - mirrored[:, 0]
+    mirrored[:, 2] *= -1
+    assert np.hypot(*(back[:2] - mirrored[0, :2])) < 2.0 and grasp_success(back, mirrored)
+    assert not grasp_success(back, rects[0])  # not where it was
+    twice = hflip_batch(flipped_images, flipped_maps, torch.tensor([0, 1]), [True, False], crop)
+    assert torch.equal(twice[0], images) and torch.equal(twice[1], maps)
+
+
 def test_npz_writing_is_deterministic(tmp_path):
     arrays = {"a": np.arange(10), "b": np.ones((3, 4), np.float32)}
     write_npz(tmp_path / "x.npz", arrays)

@@ -113,6 +113,7 @@ def test_training_resumes_where_it_stopped(tmp_path):
             batch_size=4,
             threads=1,
             val_limit=2,
+            hflip=True,  # its draws, too, must repeat on resume
         )
 
     full = train_teacher(cfg(tmp_path / "a"), progress=False)

@@ -28,6 +28,7 @@ def _cmd_train(args: argparse.Namespace) -> int:
         seed=args.seed,
         threads=args.threads,
         train_limit=args.train_limit,
+        hflip=args.hflip,
     )
     last = train_teacher(cfg, progress=not args.quiet)
     if args.export:
@@ -102,6 +103,7 @@ def add_subcommands(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--threads", type=int, default=2)
     p.add_argument("--train-limit", type=int, default=None, help="use the first N train samples")
     p.add_argument("--no-language", action="store_true", help="the no-language ablation")
+    p.add_argument("--hflip", action="store_true", help="mirror half the training scenes")
     p.add_argument("--export", default=None, help="write the final weights and card here")
     p.add_argument("--quiet", action="store_true")
     p.set_defaults(func=_cmd_train)

@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 import torch
 
+from s2g_bench.data.augment import hflip_batch
 from s2g_bench.data.dataset import GraspDataset, make_loader
 from s2g_bench.errors import ConfigError
 from s2g_bench.models.teacher import Teacher, TeacherConfig
@@ -40,6 +41,8 @@ class TrainConfig:
         threads: torch CPU threads.
         train_limit: Use only the first N train samples (None: all).
         val_limit: Samples of the val split scored after each epoch.
+        hflip: Mirror each training scene left to right with probability 1/2
+            (:func:`~s2g_bench.data.augment.hflip_batch`), drawn from ``(seed, epoch)``.
     """
 
     data: str
@@ -53,6 +56,7 @@ class TrainConfig:
     threads: int = 2
     train_limit: int | None = None
     val_limit: int = 300
+    hflip: bool = False
 
     def to_json(self) -> dict[str, Any]:
         d = asdict(self)
@@ -103,7 +107,8 @@ def train_teacher(cfg: TrainConfig, progress: bool = True) -> Path:
     if last is not None:
         record = load_checkpoint(last, model, optimizer)
         now = json.loads(json.dumps(cfg.to_json()))  # as stored: tuples become lists
-        same = {**record["train_config"], "out": cfg.out} == now  # the folder may move
+        stored = {"hflip": False, **record["train_config"], "out": cfg.out}  # the folder may move
+        same = stored == now
         if not same:
             raise ConfigError(f"{out} holds a run with another config; pick a new --out")
         start, history = record["epoch"] + 1, record["history"]
@@ -115,14 +120,19 @@ def train_teacher(cfg: TrainConfig, progress: bool = True) -> Path:
     for epoch in range(start, cfg.epochs):
         model.train()
         loader = make_loader(train, cfg.batch_size, seed=cfg.seed * 1000 + epoch)
+        flips = np.random.default_rng([cfg.seed, epoch])
         t0, losses = time.time(), []
         bar = tqdm(loader, desc=f"epoch {epoch + 1}/{cfg.epochs}", disable=not progress)
         for k, batch in enumerate(bar):
             for group in optimizer.param_groups:
                 group["lr"] = _lr_at(epoch * steps_per_epoch + k, total, cfg.lr)
+            images, maps = batch["images"], batch["maps"]
+            if cfg.hflip:
+                flip = flips.random(len(images)) < 0.5
+                images, maps = hflip_batch(images, maps, batch["image_index"], flip, train.crop)
             tokens, mask = model.text_tokens(batch["instructions"])
-            out_ = model(batch["images"], tokens, mask, image_index=batch["image_index"])
-            loss = map_loss(out_["maps"], batch["maps"])
+            out_ = model(images, tokens, mask, image_index=batch["image_index"])
+            loss = map_loss(out_["maps"], maps)
             optimizer.zero_grad(set_to_none=True)
             loss.backward()
             optimizer.step()

@@ -1,0 +1,47 @@
+"""Training-time augmentation of scene-grouped batches.
+
+Only the mirror image left to right: the commands name objects and parts, never sides, so a
+mirrored scene is as valid as the one rendered. Colour is left alone (it tells categories
+apart), and so is the geometry along the camera's depth (the view looks down at the table).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import torch
+
+
+def hflip_batch(
+    images: torch.Tensor,
+    maps: torch.Tensor,
+    image_index: torch.Tensor,
+    flip: np.ndarray,
+    crop: tuple[int, int, int, int],
+) -> tuple[torch.Tensor, torch.Tensor]:
+    """Mirrors the chosen scenes of a batch left to right, inside the crop the network sees.
+
+    Args:
+        images: (S, 3, H, W) the batch's scene images.
+        maps: (B, 4, h, w) training maps over the crop (quality, cos 2theta, sin 2theta,
+            width), each of the scene ``image_index[b]``.
+        image_index: (B,) long, the scene of each sample.
+        flip: (S,) bool, which scenes to mirror.
+        crop: ``(top, left, height, width)`` of the image the maps cover, pixels.
+
+    Returns:
+        New (images, maps). A mirrored rectangle's angle theta becomes -theta: cos 2theta
+        stays, sin 2theta changes sign; quality and width only move.
+    """
+    flip_t = torch.as_tensor(np.asarray(flip, bool))
+    if not flip_t.any():
+        return images, maps
+    _, left, _, width = crop
+    images = images.clone()
+    inside = images[flip_t, ..., left : left + width]
+    images[flip_t, ..., left : left + width] = inside.flip(-1)
+    rows = flip_t[image_index]
+    maps = maps.clone()
+    mirrored = maps[rows].flip(-1)
+    mirrored[:, 2] = -mirrored[:, 2]
+    maps[rows] = mirrored
+    return images, maps
