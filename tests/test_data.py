@@ -38,7 +38,7 @@ def test_maps_round_trip():
 def test_hflip_mirrors_images_and_grasps_inside_the_crop():
     import torch
 
-    from s2g_bench.data.augment import hflip_batch
+    from s2g_bench.data.augment import hflip_batch, hflip_masks
 
     crop = (40, 16, 160, 192)  # (top, left, height, width): mirrored about x = 16 + 96
     rects = [np.array([[70.0, 90.0, 0.5, 24.0, 12.0]]), np.array([[150.0, 120.0, -1.2, 20, 10]])]
@@ -67,6 +67,11 @@ def test_hflip_mirrors_images_and_grasps_inside_the_crop():
     assert not grasp_success(back, rects[0])  # not where it was
     twice = hflip_batch(flipped_images, flipped_maps, torch.tensor([0, 1]), [True, False], crop)
     assert torch.equal(twice[0], images) and torch.equal(twice[1], maps)
+    # Target masks follow their scene: the two samples of scene 0 mirror, scene 1's does not.
+    masks = torch.rand(3, 80, 96) > 0.5
+    flipped = hflip_masks(masks, torch.tensor([0, 1, 0]), np.array([True, False]))
+    assert torch.equal(flipped[0], masks[0].flip(-1)) and torch.equal(flipped[2], masks[2].flip(-1))
+    assert torch.equal(flipped[1], masks[1])
 
 
 def test_npz_writing_is_deterministic(tmp_path):
@@ -100,6 +105,8 @@ def test_other_config_is_refused(tiny):
 
 
 def test_dataset_and_loader_shapes(tiny):
+    import torch
+
     ds = GraspDataset(tiny, "train")
     assert len(ds) == 6
     item = ds[0]
@@ -112,9 +119,15 @@ def test_dataset_and_loader_shapes(tiny):
         "seed": s["speech"]["seed"],
         "condition": "clean",
     }
+    # The target mask: the target's pixels of the crop (40, 0, 160, 224) at half resolution,
+    # under the centre of its grasps.
+    mask = ds.target_mask(0)
+    expected = ds.masks[s["scene"], 40:200:2, 0:224:2] == s["object"]
+    assert mask.shape == (80, 112) and mask.any() and np.array_equal(mask, expected)
     batch = next(iter(make_loader(ds, batch_size=4, seed=0)))
     n = len(batch["instructions"])
     assert batch["maps"].shape == (n, 4, 80, 112)
+    assert batch["target_masks"].shape == (n, 80, 112) and batch["target_masks"].dtype == torch.bool
     assert int(batch["image_index"].max()) < batch["images"].shape[0]
     test = GraspDataset(tiny, "test")
     assert {x["category_split"] for x in test.samples} <= {"seen", "unseen"}

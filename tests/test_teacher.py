@@ -9,7 +9,7 @@ from s2g_bench.errors import CheckpointError
 from s2g_bench.models.teacher import Teacher, TeacherConfig
 from s2g_bench.paths import policies_dir
 from s2g_bench.train.checkpoint import latest_checkpoint, load_checkpoint, save_checkpoint
-from s2g_bench.train.teacher import map_loss
+from s2g_bench.train.teacher import map_loss, mask_loss
 
 GOLDEN = Path(__file__).parent / "golden" / "teacher_outputs.safetensors"
 
@@ -35,6 +35,36 @@ def test_forward_backward_and_token_api():
     out2 = model(_images(2), other, torch.ones(2, 5, dtype=torch.bool))
     out3 = model(_images(2), cls=out2["cls"])
     torch.testing.assert_close(out2["maps"], out3["maps"])
+
+
+def test_mask_head_gates_the_quality_map():
+    """With ``mask_head`` the quality map is ``quality * sigmoid(mask logit)``; the rest is not."""
+    torch.manual_seed(0)
+    model = Teacher(TeacherConfig(widths=(4, 8, 8, 16), mask_head=True)).eval()
+    tokens, mask = model.text_tokens(["grasp the mug by its handle"])
+    outs = []
+    for bias in (30.0, -30.0):
+        with torch.no_grad():
+            model.head.out.bias[4] = bias
+        outs.append(model(_images(1), tokens, mask))
+    opened, closed = outs
+    assert opened["mask"].shape == (1, 80, 112) and opened["maps"].shape == (1, 4, 80, 112)
+    assert opened["maps"][:, 0].abs().max() > 1e-3 and closed["maps"][:, 0].abs().max() < 1e-9
+    torch.testing.assert_close(opened["maps"][:, 1:], closed["maps"][:, 1:])
+    # The mask loss: right logits beat inverted ones; quality positives count as the object.
+    obj = torch.zeros(1, 80, 112, dtype=torch.bool)
+    obj[:, 30:40, 50:60] = True
+    maps = torch.zeros(1, 4, 80, 112)
+    maps[:, 0, 35:45, 55:58] = 1.0  # overhangs the object's outline by 5 rows
+    target = obj | (maps[:, 0] > 0)
+    logits = torch.where(target, 8.0, -8.0)
+    assert mask_loss(logits, obj, maps) < 0.01 < mask_loss(-logits, obj, maps)
+    loss = mask_loss(opened["mask"], obj, maps)
+    loss.backward()
+    assert model.head.out.weight.grad[4].abs().sum() > 0
+    # Models without the head are unchanged, and old cards load as such.
+    assert "mask" not in Teacher(TeacherConfig(widths=(4, 8, 8, 16)))(_images(1), tokens, mask)
+    assert TeacherConfig.from_json({"widths": [4, 8, 8, 16]}).mask_head is False
 
 
 def test_checkpoint_round_trip_resume_and_corruption(tmp_path):
@@ -64,7 +94,9 @@ def test_checkpoint_round_trip_resume_and_corruption(tmp_path):
         load_checkpoint(tmp_path / "missing.json", model2)
 
 
-@pytest.mark.parametrize("name", ["teacher", "teacher-nolang"])
+@pytest.mark.parametrize(
+    "name", ["teacher", "teacher-nolang", "teacher-mask", "teacher-nolang-mask"]
+)
 def test_shipped_teacher_golden_outputs(name):
     """The shipped weights give the stored maps on a fixed input.
 
@@ -87,7 +119,8 @@ def test_shipped_teacher_golden_outputs(name):
     torch.testing.assert_close(out["cls"], golden[f"{name}.cls"], atol=1e-4, rtol=1e-4)
 
 
-def test_training_resumes_where_it_stopped(tmp_path):
+@pytest.mark.parametrize("mask_head", [False, True])
+def test_training_resumes_where_it_stopped(tmp_path, mask_head):
     """A run killed after its first epoch, rerun, ends with the uninterrupted run's weights."""
     import shutil
 
@@ -102,7 +135,7 @@ def test_training_resumes_where_it_stopped(tmp_path):
         DataConfig(samples={"train": 6, "val": 2, "test": 2}, samples_per_shard=6),
         progress=False,
     )
-    small = TeacherConfig(widths=(4, 8, 8, 16))
+    small = TeacherConfig(widths=(4, 8, 8, 16), mask_head=mask_head)
 
     def cfg(out):
         return TrainConfig(

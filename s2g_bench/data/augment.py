@@ -45,3 +45,13 @@ def hflip_batch(
     mirrored[:, 2] = -mirrored[:, 2]
     maps[rows] = mirrored
     return images, maps
+
+
+def hflip_masks(masks: torch.Tensor, image_index: torch.Tensor, flip: np.ndarray) -> torch.Tensor:
+    """Mirrors per-sample masks (B, h, w) over the crop as :func:`hflip_batch` mirrors maps."""
+    rows = torch.as_tensor(np.asarray(flip, bool))[image_index]
+    if not rows.any():
+        return masks
+    masks = masks.clone()
+    masks[rows] = masks[rows].flip(-1)
+    return masks

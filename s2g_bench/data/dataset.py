@@ -3,9 +3,9 @@
 A :class:`GraspDataset` loads a split's shards into memory (the 12K-sample train split at
 224x224 is ~0.5 GB of RGB). Item ``i`` is one sample: the scene's image, the instruction, the
 training maps of its target (the named part's rectangles when the instruction names a part,
-else all of the object's) and every rectangle of the target for the metric. Several samples
-share a scene; :func:`scene_batches` groups them so the encoder runs once per image and the
-batch holds the same image under different instructions.
+else all of the object's), the target's mask at map resolution and every rectangle of the
+target for the metric. Several samples share a scene; :func:`scene_batches` groups them so the
+encoder runs once per image and the batch holds the same image under different instructions.
 """
 
 from __future__ import annotations
@@ -14,6 +14,7 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
+import cv2
 import numpy as np
 import torch
 
@@ -112,6 +113,14 @@ class GraspDataset(torch.utils.data.Dataset):
         size = (round(h * self.map_scale), round(w * self.map_scale))
         return rects_to_maps(rects, size, self.map_scale)
 
+    def target_mask(self, i: int) -> np.ndarray:
+        """(h, w) bool: sample ``i``'s target object's pixels over the crop, at map resolution."""
+        s = self.samples[i]
+        top, left, h, w = self.crop
+        mask = self.masks[s["scene"], top : top + h, left : left + w] == s["object"]
+        size = (round(w * self.map_scale), round(h * self.map_scale))
+        return cv2.resize(mask.astype(np.uint8), size, interpolation=cv2.INTER_NEAREST) > 0
+
     def __getitem__(self, i: int) -> dict[str, Any]:
         s = self.samples[i]
         return {
@@ -121,6 +130,7 @@ class GraspDataset(torch.utils.data.Dataset):
             "image": torch.from_numpy(self.rgb[s["scene"]]).permute(2, 0, 1),  # (3, H, W) uint8
             "instruction": s["instruction"],
             "maps": torch.from_numpy(self.maps(i)),
+            "target_mask": torch.from_numpy(self.target_mask(i)),
             "category_split": s["category_split"],
         }
 
@@ -137,6 +147,7 @@ def collate(items: list[dict[str, Any]]) -> dict[str, Any]:
         "image_index": torch.tensor([where[it["scene"]] for it in items]),  # (B,)
         "instructions": [it["instruction"] for it in items],
         "maps": torch.stack([it["maps"] for it in items]),  # (B, 4, h, w)
+        "target_masks": torch.stack([it["target_mask"] for it in items]),  # (B, h, w) bool
         "index": torch.tensor([it["index"] for it in items]),
         "category_split": [it["category_split"] for it in items],
     }

@@ -10,6 +10,11 @@ carry every object's features past the bottleneck, so a [CLS] that only modulate
 cannot suppress the objects it does not name. Unlike LGD's released code, the [CLS] really
 reaches the image features.
 
+With ``mask_head`` the grasp head also predicts the logit of the named object's mask, trained
+against the dataset's segmentation (an auxiliary loss LGD does not have: on the val split the
+target's mask covers 2.1% of the map, its quality positives 0.45%), and the quality map is gated
+by it, ``quality * sigmoid(mask)``, so the top grasp stays on the object the words name.
+
 The no-language ablation (``use_language=False``) is the same network fed the tokens of the
 empty text, so its grasps cannot depend on the words.
 
@@ -50,6 +55,7 @@ class TeacherConfig:
         use_language: False for the no-language ablation.
         height_ratio: Jaw height of a predicted rectangle as a share of its opening.
         decoder_film: Also inject the [CLS] (FiLM) after each decoder stage.
+        mask_head: Predict the named object's mask and gate the quality map with it.
     """
 
     widths: tuple[int, ...] = (16, 32, 64, 128)
@@ -59,6 +65,7 @@ class TeacherConfig:
     use_language: bool = True
     height_ratio: float = 0.5
     decoder_film: bool = True
+    mask_head: bool = False
 
     def __post_init__(self) -> None:
         if len(self.widths) != 4 or min(self.widths) < 4:
@@ -71,7 +78,7 @@ class TeacherConfig:
 
     @classmethod
     def from_json(cls, d: dict) -> TeacherConfig:
-        d = {"decoder_film": False, **d}  # cards written before decoder_film existed
+        d = {"decoder_film": False, "mask_head": False, **d}  # cards from before these fields
         return cls(**{k: tuple(v) if isinstance(v, list) else v for k, v in d.items()})
 
     @property
@@ -99,7 +106,7 @@ class Teacher(nn.Module):
         for film in self.decoder_film:
             nn.init.zeros_(film.weight)
             nn.init.zeros_(film.bias)
-        self.head = GraspHead(cfg.widths[1])
+        self.head = GraspHead(cfg.widths[1], 5 if cfg.mask_head else 4)
 
     # --- pieces -------------------------------------------------------------------------------
     def preprocess(self, images: torch.Tensor) -> torch.Tensor:
@@ -136,12 +143,25 @@ class Teacher(nn.Module):
         """Maps (B, 4, h/2, w/2) from encoder features and a [CLS] injected at the bottleneck.
 
         ``feats`` and ``cls`` must have the same batch; :meth:`forward` repeats a scene's
-        features for each of its instructions (``image_index``).
+        features for each of its instructions (``image_index``). With ``mask_head`` the
+        quality map comes gated by the target mask.
         """
+        return self.decode_with_mask(feats, cls)[0]
+
+    def decode_with_mask(
+        self, feats: list[torch.Tensor], cls: torch.Tensor
+    ) -> tuple[torch.Tensor, torch.Tensor | None]:
+        """:meth:`decode`'s maps and the target-mask logits (B, h/2, w/2) (None without
+        ``mask_head``)."""
         bottleneck = self.inject(_film(self.film, feats[-1], cls))
         films = [lambda x, f=f: _film(f, x, cls) for f in self.decoder_film]
-        maps = self.head(self.decoder(bottleneck, feats[:-1], films or None))  # (B, 4, h/4, w/4)
-        return F.interpolate(maps, scale_factor=2.0, mode="bilinear", align_corners=False)
+        maps = self.head(self.decoder(bottleneck, feats[:-1], films or None))  # (B, 4|5, h/4, w/4)
+        maps = F.interpolate(maps, scale_factor=2.0, mode="bilinear", align_corners=False)
+        if not self.cfg.mask_head:
+            return maps, None
+        mask = maps[:, 4]
+        gated = maps[:, 0] * torch.sigmoid(mask)
+        return torch.cat([gated[:, None], maps[:, 1:4]], dim=1), mask
 
     # --- whole model --------------------------------------------------------------------------
     def forward(
@@ -162,7 +182,8 @@ class Teacher(nn.Module):
                 instructions per scene share one pass of the encoder); None when B == S.
 
         Returns:
-            ``{"maps": (B, 4, h, w), "cls": (B, 384)}`` with (h, w) half the crop's size.
+            ``{"maps": (B, 4, h, w), "cls": (B, 384)}`` with (h, w) half the crop's size, and
+            with ``mask_head`` ``"mask"``: (B, h, w) target-mask logits.
         """
         feats = self.encode_image(images)
         if image_index is not None:
@@ -171,7 +192,11 @@ class Teacher(nn.Module):
             if tokens is None or mask is None:
                 raise ConfigError("pass tokens and mask, or cls")
             cls = self.encode_cls(feats, tokens, mask)
-        return {"maps": self.decode(feats, cls), "cls": cls}
+        maps, target_mask = self.decode_with_mask(feats, cls)
+        out = {"maps": maps, "cls": cls}
+        if target_mask is not None:
+            out["mask"] = target_mask
+        return out
 
     @torch.no_grad()
     def predict(self, images: torch.Tensor, texts: Sequence[str]) -> np.ndarray:

@@ -17,7 +17,11 @@ def _cmd_train(args: argparse.Namespace) -> int:
     from s2g_bench.train.teacher import TrainConfig, train_teacher
 
     # Without language there is nothing to inject after the decoder stages.
-    model_cfg = TeacherConfig(use_language=not args.no_language, decoder_film=not args.no_language)
+    model_cfg = TeacherConfig(
+        use_language=not args.no_language,
+        decoder_film=not args.no_language,
+        mask_head=args.mask_head,
+    )
     cfg = TrainConfig(
         data=str(args.data),
         out=str(args.out),
@@ -29,6 +33,7 @@ def _cmd_train(args: argparse.Namespace) -> int:
         threads=args.threads,
         train_limit=args.train_limit,
         hflip=args.hflip,
+        mask_weight=args.mask_weight,
     )
     last = train_teacher(cfg, progress=not args.quiet)
     if args.export:
@@ -104,6 +109,12 @@ def add_subcommands(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--train-limit", type=int, default=None, help="use the first N train samples")
     p.add_argument("--no-language", action="store_true", help="the no-language ablation")
     p.add_argument("--hflip", action="store_true", help="mirror half the training scenes")
+    p.add_argument(
+        "--mask-head",
+        action="store_true",
+        help="also predict the named object's mask (auxiliary loss) and gate the quality map",
+    )
+    p.add_argument("--mask-weight", type=float, default=1.0, help="weight of the mask loss")
     p.add_argument("--export", default=None, help="write the final weights and card here")
     p.add_argument("--quiet", action="store_true")
     p.set_defaults(func=_cmd_train)

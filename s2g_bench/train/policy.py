@@ -89,6 +89,7 @@ def render_readme(card: dict[str, Any]) -> str:
         f"ALBEF-style fusion ({m['fusion_layers']} layer, {m['fusion_heads']} heads) whose [CLS] "
         f"is injected by FiLM into the bottleneck"
         f"{' and after each decoder stage' if m.get('decoder_film') else ''}; "
+        f"{'a target-mask head gates the quality map; ' if m.get('mask_head') else ''}"
         f"use_language={m['use_language']}; "
         f"{card['parameters']:,} trained parameters. Input: the 224x224 RGB image cropped to "
         f"{m['crop']} (top, left, height, width); maps at half that resolution.",

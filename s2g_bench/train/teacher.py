@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 import torch
 
-from s2g_bench.data.augment import hflip_batch
+from s2g_bench.data.augment import hflip_batch, hflip_masks
 from s2g_bench.data.dataset import GraspDataset, make_loader
 from s2g_bench.errors import ConfigError
 from s2g_bench.models.teacher import Teacher, TeacherConfig
@@ -43,6 +43,8 @@ class TrainConfig:
         val_limit: Samples of the val split scored after each epoch.
         hflip: Mirror each training scene left to right with probability 1/2
             (:func:`~s2g_bench.data.augment.hflip_batch`), drawn from ``(seed, epoch)``.
+        mask_weight: Weight of the target-mask loss (:func:`mask_loss`; models with
+            ``mask_head`` only).
     """
 
     data: str
@@ -57,12 +59,16 @@ class TrainConfig:
     train_limit: int | None = None
     val_limit: int = 300
     hflip: bool = False
+    mask_weight: float = 1.0
 
     def to_json(self) -> dict[str, Any]:
         d = asdict(self)
         d["model"] = self.model.to_json()
         return d
 
+
+# Fields added after runs were stored, with the value those runs had.
+_OLD_DEFAULTS = {"hflip": False, "mask_weight": 1.0}
 
 POSITIVE_WEIGHT = 10.0  # weight of the quality map's positive pixels
 
@@ -80,6 +86,14 @@ def map_loss(pred: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
     quality = ((pred[:, 0] - target[:, 0]).pow(2) * weight).mean()
     rest = ((pred[:, 1:] - target[:, 1:]).pow(2).sum(1) * pos).sum() / pos.sum().clamp(min=1.0)
     return quality + rest
+
+
+def mask_loss(logits: torch.Tensor, object_mask: torch.Tensor, maps: torch.Tensor) -> torch.Tensor:
+    """Binary cross-entropy of the target-mask logits (B, h, w) against the target object's
+    pixels, widened by the quality map's positives (B, 4, h, w) so the gate never closes on a
+    grasp that overhangs a thin part's outline."""
+    target = (object_mask | (maps[:, 0] > 0)).float()
+    return torch.nn.functional.binary_cross_entropy_with_logits(logits, target)
 
 
 def _lr_at(step: int, total: int, peak: float) -> float:
@@ -107,7 +121,8 @@ def train_teacher(cfg: TrainConfig, progress: bool = True) -> Path:
     if last is not None:
         record = load_checkpoint(last, model, optimizer)
         now = json.loads(json.dumps(cfg.to_json()))  # as stored: tuples become lists
-        stored = {"hflip": False, **record["train_config"], "out": cfg.out}  # the folder may move
+        stored = {**_OLD_DEFAULTS, **record["train_config"], "out": cfg.out}  # folder may move
+        stored["model"] = {"mask_head": False, **stored["model"]}
         same = stored == now
         if not same:
             raise ConfigError(f"{out} holds a run with another config; pick a new --out")
@@ -126,13 +141,16 @@ def train_teacher(cfg: TrainConfig, progress: bool = True) -> Path:
         for k, batch in enumerate(bar):
             for group in optimizer.param_groups:
                 group["lr"] = _lr_at(epoch * steps_per_epoch + k, total, cfg.lr)
-            images, maps = batch["images"], batch["maps"]
+            images, maps, masks = batch["images"], batch["maps"], batch["target_masks"]
             if cfg.hflip:
                 flip = flips.random(len(images)) < 0.5
                 images, maps = hflip_batch(images, maps, batch["image_index"], flip, train.crop)
+                masks = hflip_masks(masks, batch["image_index"], flip)
             tokens, mask = model.text_tokens(batch["instructions"])
             out_ = model(images, tokens, mask, image_index=batch["image_index"])
             loss = map_loss(out_["maps"], maps)
+            if "mask" in out_:
+                loss = loss + cfg.mask_weight * mask_loss(out_["mask"], masks, maps)
             optimizer.zero_grad(set_to_none=True)
             loss.backward()
             optimizer.step()
