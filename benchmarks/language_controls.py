@@ -4,6 +4,8 @@
 
 On test scenes with 3 or more objects, for every sample:
 - ``named``: the teacher's top-1 grasp for the target's own instruction, scored by the metric;
+  ``named_by_split`` splits its failures into selection (centre not on the named object) and
+  geometry (success when it is), for seen and unseen categories;
 - ``nolang``: the no-language ablation (same network and training, fed the empty text);
 - ``swapped``: the same image with the instruction of *another* object of the scene (the next
   sample of that scene): ``on_other_object`` is the share of predicted centres on that object's
@@ -38,6 +40,21 @@ def _on_object(ds: GraspDataset, rect: np.ndarray, scene: int, obj: int) -> bool
     return bool(ds.masks[scene, v, u] == obj)
 
 
+def _selection_and_geometry(ok: list[bool], on: list[bool], splits: list[str]) -> dict:
+    """Per category split: how often the grasp's centre is on the named object (selection) and
+    how often it succeeds when it is (the rectangle's geometry)."""
+    out = {}
+    for split in ("seen", "unseen"):
+        rows = [(o, t) for o, t, s in zip(ok, on, splits, strict=True) if s == split]
+        hits = [o for o, t in rows if t]
+        out[split] = {
+            "samples": len(rows),
+            "on_target_object": float(np.mean([t for _, t in rows])) if rows else None,
+            "success_when_on_target": float(np.mean(hits)) if hits else None,
+        }
+    return out
+
+
 def language_controls(teacher, nolang, ds: GraspDataset, min_objects: int = 3) -> dict[str, Any]:
     """The three controls on ``ds``'s scenes with at least ``min_objects`` objects."""
     keep = [i for i, s in enumerate(ds.samples) if len(ds.scene_objects[s["scene"]]) >= min_objects]
@@ -56,18 +73,15 @@ def language_controls(teacher, nolang, ds: GraspDataset, min_objects: int = 3) -
     pred_swap = predict_split(teacher, ds, instructions=swapped_texts, indices=keep)
     splits = [ds.samples[i]["category_split"] for i in keep]
     named = [grasp_success(pred[i], ds.target_rects(i)) for i in keep]
+    on_target = [
+        _on_object(ds, pred[i], ds.samples[i]["scene"], ds.samples[i]["object"]) for i in keep
+    ]
     out: dict[str, Any] = {
         "min_objects": min_objects,
         "samples": len(keep),
         "named": seen_unseen(named, splits),
-        "named_on_target_object": float(
-            np.mean(
-                [
-                    _on_object(ds, pred[i], ds.samples[i]["scene"], ds.samples[i]["object"])
-                    for i in keep
-                ]
-            )
-        ),
+        "named_on_target_object": float(np.mean(on_target)),
+        "named_by_split": _selection_and_geometry(named, on_target, splits),
     }
     if pred_nolang is not None:
         ok = [grasp_success(pred_nolang[i], ds.target_rects(i)) for i in keep]
