@@ -160,6 +160,15 @@ def test_training_resumes_where_it_stopped(tmp_path, mask_head):
     for key in a:
         if key.startswith("model."):
             torch.testing.assert_close(a[key], b[key])
+    # Another architecture in the same folder is refused by its config, before any weights load.
+    import dataclasses
+
+    from s2g_bench.errors import ConfigError
+
+    flipped = TeacherConfig(widths=(4, 8, 8, 16), mask_head=not mask_head)
+    other = dataclasses.replace(cfg(tmp_path / "b"), model=flipped)
+    with pytest.raises(ConfigError, match="another config"):
+        train_teacher(other, progress=False)
 
 
 def test_camera_noise_evaluation_is_seeded(tmp_path):

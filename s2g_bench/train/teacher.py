@@ -96,6 +96,14 @@ def mask_loss(logits: torch.Tensor, object_mask: torch.Tensor, maps: torch.Tenso
     return torch.nn.functional.binary_cross_entropy_with_logits(logits, target)
 
 
+def _same_run(stored: dict[str, Any], cfg: TrainConfig) -> bool:
+    """Whether a stored run's ``train_config`` is ``cfg`` (the run folder may have moved)."""
+    now = json.loads(json.dumps(cfg.to_json()))  # as stored: tuples become lists
+    stored = {**_OLD_DEFAULTS, **stored, "out": cfg.out}
+    stored["model"] = {"mask_head": False, **stored.get("model", {})}
+    return stored == now
+
+
 def _lr_at(step: int, total: int, peak: float) -> float:
     warm = min(200, max(1, total // 10))
     if step < warm:
@@ -119,13 +127,14 @@ def train_teacher(cfg: TrainConfig, progress: bool = True) -> Path:
     start = 0
     last = latest_checkpoint(out)
     if last is not None:
-        record = load_checkpoint(last, model, optimizer)
-        now = json.loads(json.dumps(cfg.to_json()))  # as stored: tuples become lists
-        stored = {**_OLD_DEFAULTS, **record["train_config"], "out": cfg.out}  # folder may move
-        stored["model"] = {"mask_head": False, **stored["model"]}
-        same = stored == now
-        if not same:
+        # Configs first, so another architecture is named as such, not as unfitting weights.
+        try:
+            stored = json.loads(last.read_text())["train_config"]
+        except (OSError, json.JSONDecodeError, KeyError):
+            stored = None  # load_checkpoint names the problem
+        if stored is not None and not _same_run(stored, cfg):
             raise ConfigError(f"{out} holds a run with another config; pick a new --out")
+        record = load_checkpoint(last, model, optimizer)
         start, history = record["epoch"] + 1, record["history"]
     train = GraspDataset(cfg.data, "train", cfg.model.crop, cfg.model.map_scale, cfg.train_limit)
     val = GraspDataset(cfg.data, "val", cfg.model.crop, cfg.model.map_scale, cfg.val_limit)
