@@ -39,19 +39,16 @@ def hflip_batch(
     images = images.clone()
     inside = images[flip_t, ..., left : left + width]
     images[flip_t, ..., left : left + width] = inside.flip(-1)
+    maps = hflip_masks(maps, image_index, flip)
     rows = flip_t[image_index]
-    maps = maps.clone()
-    mirrored = maps[rows].flip(-1)
-    mirrored[:, 2] = -mirrored[:, 2]
-    maps[rows] = mirrored
+    maps[rows, 2] = -maps[rows, 2]
     return images, maps
 
 
 def hflip_masks(masks: torch.Tensor, image_index: torch.Tensor, flip: np.ndarray) -> torch.Tensor:
-    """Mirrors per-sample masks (B, h, w) over the crop as :func:`hflip_batch` mirrors maps."""
+    """Mirrors per-sample maps or masks (B, ..., w) over the crop, a new tensor, the rows of the
+    scenes ``flip`` (S,) chooses (``image_index`` (B,) gives each row's scene)."""
     rows = torch.as_tensor(np.asarray(flip, bool))[image_index]
-    if not rows.any():
-        return masks
     masks = masks.clone()
     masks[rows] = masks[rows].flip(-1)
     return masks

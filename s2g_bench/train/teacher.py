@@ -67,7 +67,7 @@ class TrainConfig:
         return d
 
 
-# Fields added after runs were stored, with the value those runs had.
+# Training fields added after runs were stored, with the value those runs had.
 _OLD_DEFAULTS = {"hflip": False, "mask_weight": 1.0}
 
 POSITIVE_WEIGHT = 10.0  # weight of the quality map's positive pixels
@@ -100,7 +100,9 @@ def _same_run(stored: dict[str, Any], cfg: TrainConfig) -> bool:
     """Whether a stored run's ``train_config`` is ``cfg`` (the run folder may have moved)."""
     now = json.loads(json.dumps(cfg.to_json()))  # as stored: tuples become lists
     stored = {**_OLD_DEFAULTS, **stored, "out": cfg.out}
-    stored["model"] = {"mask_head": False, **stored.get("model", {})}
+    # The model's missing fields get the values TeacherConfig.from_json gives old cards.
+    model = TeacherConfig.from_json(stored.get("model", {})).to_json()
+    stored["model"] = json.loads(json.dumps(model))
     return stored == now
 
 
