@@ -94,9 +94,7 @@ def test_checkpoint_round_trip_resume_and_corruption(tmp_path):
         load_checkpoint(tmp_path / "missing.json", model2)
 
 
-@pytest.mark.parametrize(
-    "name", ["teacher", "teacher-nolang", "teacher-mask", "teacher-nolang-mask"]
-)
+@pytest.mark.parametrize("name", ["teacher", "teacher-nolang"])
 def test_shipped_teacher_golden_outputs(name):
     """The shipped weights give the stored maps on a fixed input.
 

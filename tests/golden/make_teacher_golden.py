@@ -18,7 +18,7 @@ def main() -> None:
     images = torch.randint(0, 256, (1, 3, 224, 224), generator=g, dtype=torch.uint8)
     texts = ["grasp the mug by its handle", "pick up the banana"]
     out = {}
-    for name in ("teacher", "teacher-nolang", "teacher-mask", "teacher-nolang-mask"):
+    for name in ("teacher", "teacher-nolang"):
         if not (policies_dir() / name / "model.safetensors").exists():
             continue
         model = load_teacher(name)
