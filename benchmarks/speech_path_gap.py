@@ -34,8 +34,8 @@ COS_BINS = (0.0, 0.95, 0.98, 0.99, 0.995, 1.01)
 
 
 def by_category(ds: GraspDataset, success: dict[str, np.ndarray], cos: np.ndarray) -> list:
-    """Per target category: samples, success with the text path and with speech, mean cosine;
-    sorted by what speech loses, worst first."""
+    """Per target category: samples, success of the teacher on the text, of the text path and
+    of speech, mean cosine; sorted by what speech loses to the text path, worst first."""
     groups: dict[tuple[str, str], list[int]] = {}
     for i, s in enumerate(ds.samples):
         groups.setdefault((s["category_split"], s["target"]), []).append(i)
@@ -44,6 +44,7 @@ def by_category(ds: GraspDataset, success: dict[str, np.ndarray], cos: np.ndarra
             "category": name,
             "split": split,
             "samples": len(ids),
+            "teacher": round(float(success["teacher"][ids].mean()), 3),
             "student_image_text": round(float(success["student_image_text"][ids].mean()), 3),
             "student": round(float(success["student"][ids].mean()), 3),
             "cos_mean": round(float(cos[ids].mean()), 4),

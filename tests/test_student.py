@@ -402,6 +402,31 @@ def test_open_vocabulary_adds_the_category_names():
         vocabulary_names("closed")
 
 
+def test_category_vocabulary_says_each_category_with_its_own_parts():
+    import re
+
+    from s2g_bench.speech.commands import load_categories, spoken
+    from s2g_bench.student.vocabulary import category_speech, kd_speech, vocabulary_names
+
+    cats = load_categories()
+    refs = kd_speech("categories", 800, "joe", 1)
+    assert refs[:40] == category_speech(40, "joe", 1) and refs != category_speech(800, "joe", 2)
+    assert set(vocabulary_names("categories")) == {p.lower() for c in cats for p in c.phrases}
+    of_phrase = {p.lower(): c for c in cats for p in c.phrases}
+    unseen, heard_parts = 0, set()
+    for r in refs:
+        part = re.fullmatch(r"\w+(?: up)? the (.+) by (?:its|the) (.+)", r["text"])
+        obj = re.fullmatch(r"(?:pick up|grasp|grab) the (.+)", r["text"])
+        name = part.group(1) if part else obj.group(1)
+        cat = of_phrase[name]  # a KeyError names a phrase of no category
+        if part:
+            assert part.group(2) in {spoken(p) for p in cat.grasp_parts}, r["text"]
+            heard_parts.add(part.group(2))
+        unseen += cat.split == "unseen"
+    assert 0.2 < unseen / len(refs) < 0.4  # 16 of the 54 categories
+    assert {"ear cup", "lip"} <= heard_parts  # unseen categories' own parts are heard
+
+
 @pytest.mark.parametrize(
     "name", ["speech2grasp", "speech2grasp-nodwt", "speech2grasp-75", "speech2grasp-50"]
 )

@@ -194,10 +194,13 @@ def add_subcommands(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--teacher-mode", default="cached", choices=["online", "cached"])
     p.add_argument("--speed-perturb", type=float, default=0.1, help="clip speed in 1 +- s")
     p.add_argument(
-        "--vocabulary-share", type=float, default=0.5, help="KD-only commands per speech sample"
+        "--vocabulary-share", type=float, default=1.0, help="KD-only commands per speech sample"
     )
     p.add_argument(
-        "--vocabulary", default="all", choices=["all", "others"], help="names they may say"
+        "--vocabulary",
+        default="categories",
+        choices=["all", "others", "categories"],
+        help="names they may say",
     )
     p.add_argument("--no-dwt", action="store_true", help="the no-DWT ablation (RGB input)")
     p.add_argument(

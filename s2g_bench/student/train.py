@@ -2,11 +2,12 @@
 
 The student hears the training voice only, each clip speed-perturbed and put through a random
 noisy condition on the fly (:func:`~s2g_bench.student.speech_data.augmented`, seeded per (seed,
-epoch, sample)). Besides the grasp samples' commands it hears KD-only commands over an open
-object vocabulary (:mod:`~s2g_bench.student.vocabulary`; ``vocabulary_share`` of them per speech
-sample): command ``v`` is paired with train sample ``v``'s image, rides in that sample's batch,
-and adds its [CLS] term to L_KD (no grasp label), so the projector learns object names in
-general rather than only the seen categories'.
+epoch, sample)). Besides the grasp samples' commands it hears KD-only commands (by default
+over every category's names and parts, the unseen ones included; see
+:mod:`~s2g_bench.student.vocabulary`; ``vocabulary_share`` of them per speech sample):
+command ``v`` is paired with train sample ``v``'s image, rides in that sample's batch, and
+adds its [CLS] term to L_KD (no grasp label), so the projector learns names beyond the seen
+categories' without an unseen object's image or grasp.
 lambda_KD follows an off-ramp: ``kd_weight`` for the first ``kd_hold`` of the steps, then a
 linear fall to 0 at the last step, so alignment leads and the grasp loss finishes.
 
@@ -47,7 +48,7 @@ from s2g_bench.errors import ConfigError
 from s2g_bench.speech.cache import stable_seed
 from s2g_bench.student.model import Student, StudentConfig, speech_tokens
 from s2g_bench.student.speech_data import augmented, ensure_speech, sample_speech
-from s2g_bench.student.vocabulary import VOCABULARIES, vocabulary_names, vocabulary_speech
+from s2g_bench.student.vocabulary import VOCABULARIES, kd_speech
 from s2g_bench.train.checkpoint import latest_checkpoint, load_checkpoint, save_checkpoint
 from s2g_bench.train.teacher import POSITIVE_WEIGHT, _lr_at, map_loss
 
@@ -88,8 +89,8 @@ class StudentTrainConfig:
         p_clean: Probability that a training clip stays clean.
         speed_perturb: Training clips play at a speed drawn in [1 - s, 1 + s] (0: off).
         vocabulary_share: KD-only vocabulary commands per speech sample (0 to 1).
-        vocabulary: Which names they say: ``"all"`` or ``"others"`` (no category's name);
-            see :mod:`~s2g_bench.student.vocabulary`.
+        vocabulary: Which names they say: "all", "others" (no category's name) or
+            "categories" (the categories' alone); see :mod:`~s2g_bench.student.vocabulary`.
         seed: Initialisation, batch-order and augmentation seed.
         threads: torch CPU threads.
         val_limit: Val samples scored after each epoch (clean speech).
@@ -113,8 +114,8 @@ class StudentTrainConfig:
     teacher_mode: str = "cached"
     p_clean: float = 0.2
     speed_perturb: float = 0.1
-    vocabulary_share: float = 0.5
-    vocabulary: str = "all"
+    vocabulary_share: float = 1.0
+    vocabulary: str = "categories"
     seed: int = 0
     threads: int = 2
     val_limit: int = 300
@@ -144,7 +145,7 @@ class StudentTrainConfig:
 
     @property
     def vocabulary_samples(self) -> int:
-        """KD-only vocabulary commands (the first of :func:`vocabulary_speech`'s list)."""
+        """KD-only vocabulary commands (the first of :func:`kd_speech`'s list)."""
         return int(round(self.vocabulary_share * self.speech_samples))
 
     def to_json(self) -> dict[str, Any]:
@@ -386,7 +387,7 @@ def train_student(cfg: StudentTrainConfig, progress: bool = True) -> Path:
     val = GraspDataset(cfg.data, "val", crop, scale, cfg.val_limit)
     n_vocab = cfg.vocabulary_samples
     voice = train.samples[0]["speech"]["voice"]
-    vocab = vocabulary_speech(n_vocab, voice, cfg.seed, vocabulary_names(cfg.vocabulary))
+    vocab = kd_speech(cfg.vocabulary, n_vocab, voice, cfg.seed)
     vocab_texts = [v["text"] for v in vocab]
     ensure_speech(train.samples + val.samples + [{"speech": v} for v in vocab], progress=progress)
     val_teacher = teacher_cls_table(teacher, val)

@@ -11,11 +11,17 @@ commands ("pick up the whisk", "grasp the lantern by its handle") name:
   synonym, seen or unseen, as whole words (so "honey jar" goes, "jar" being unseen, while
   "hairbrush" stays). Measured: no gain on unseen categories (the sound of an unheard name
   does not tell its meaning).
-- ``"all"`` (the default): those names and every category's phrases, the unseen ones
-  included, as an open vocabulary would. The training images are the train split's, which
-  hold seen categories only, so no unseen object's image or grasp label reaches training: the
-  student learns the unseen names as words, as the baselines' language models did in
-  pretraining (the pocketsphinx cascade's grammar lists them too).
+- ``"all"``: those names and every category's phrases, the unseen ones included, as an
+  open vocabulary would. The training images are the train split's, which hold seen
+  categories only, so no unseen object's image or grasp label reaches training: the student
+  learns the unseen names as words, as the baselines' language models did in pretraining (the
+  pocketsphinx cascade's grammar lists them too). Parts come from the seen categories only.
+- ``"categories"``: the benchmark's own vocabulary, drawn as its commands are: a category
+  (seen or unseen) uniformly, one of its phrases, and for half the commands one of its own
+  grasp parts, so the unseen categories' parts ("ear cup", "lip") are heard as words too.
+  With 16 of the 54 categories unseen, about 30% of these commands name an unseen one,
+  against under 10% under ``"all"`` (46 of its 481 names; most of the others never occur in
+  a test command). Still no unseen image or grasp label: only words.
 
 Command ``i`` is drawn from ``stable_seed("vocabulary", seed, i)`` alone, so the first N of a
 longer list are the N of a shorter one (the data-size ablation takes prefixes).
@@ -59,18 +65,21 @@ def load_vocabulary(
     return tuple(names)
 
 
-VOCABULARIES = ("others", "all")
+VOCABULARIES = ("others", "all", "categories")
 
 
 def vocabulary_names(vocabulary: str = "all") -> tuple[str, ...]:
     """The names KD-only commands say: ``"others"``, those of :func:`load_vocabulary` alone;
-    ``"all"``, those and every category phrase, seen and unseen (see the module docstring)."""
+    ``"all"``, those and every category phrase, seen and unseen; ``"categories"``, the
+    category phrases alone (see the module docstring)."""
     if vocabulary not in VOCABULARIES:
         raise ConfigError(f"vocabulary must be one of {VOCABULARIES}, got {vocabulary!r}")
+    phrases = (p.lower() for c in load_categories() for p in c.phrases)
+    if vocabulary == "categories":
+        return tuple(dict.fromkeys(phrases))
     others = load_vocabulary()
     if vocabulary == "others":
         return others
-    phrases = (p.lower() for c in load_categories() for p in c.phrases)
     return tuple(dict.fromkeys((*phrases, *others)))
 
 
@@ -101,3 +110,35 @@ def vocabulary_speech(
             text = group[int(rng.integers(len(group)))].format(obj=name, part=part)
         out.append({"text": text, "voice": voice, "seed": s % 2**31, "condition": "clean"})
     return out
+
+
+def category_speech(
+    n: int, voice: str, seed: int = 0, categories: Sequence[Category] | None = None
+) -> list[dict]:
+    """``n`` speech references of KD-only commands over the benchmark's categories, seen and
+    unseen: a category uniformly, one of its phrases, then half an ``object`` template, half
+    a ``part`` one with one of the category's own grasp parts (``object`` if it has none).
+    """
+    cats = list(categories or load_categories())
+    out = []
+    for i in range(n):
+        s = stable_seed("categories", seed, i)
+        rng = np.random.default_rng(s)
+        cat = cats[int(rng.integers(len(cats)))]
+        name = cat.phrases[int(rng.integers(len(cat.phrases)))].lower()
+        if rng.random() < 0.5 and cat.grasp_parts:
+            group = TEMPLATES["train"]["part"]
+            part = spoken(cat.grasp_parts[int(rng.integers(len(cat.grasp_parts)))])
+            text = group[int(rng.integers(len(group)))].format(obj=name, part=part)
+        else:
+            group = TEMPLATES["train"]["object"]
+            text = group[int(rng.integers(len(group)))].format(obj=name)
+        out.append({"text": text, "voice": voice, "seed": s % 2**31, "condition": "clean"})
+    return out
+
+
+def kd_speech(vocabulary: str, n: int, voice: str, seed: int = 0) -> list[dict]:
+    """The ``n`` KD-only commands of a ``vocabulary`` (one of :data:`VOCABULARIES`)."""
+    if vocabulary == "categories":
+        return category_speech(n, voice, seed)
+    return vocabulary_speech(n, voice, seed, vocabulary_names(vocabulary))
