@@ -23,8 +23,9 @@ commands ("pick up the whisk", "grasp the lantern by its handle") name:
   against under 10% under ``"all"`` (46 of its 481 names; most of the others never occur in
   a test command). Still no unseen image or grasp label: only words.
 
-Command ``i`` is drawn from ``stable_seed("vocabulary", seed, i)`` alone, so the first N of a
-longer list are the N of a shorter one (the data-size ablation takes prefixes).
+Command ``i`` is drawn from ``stable_seed("vocabulary", seed, i)`` alone (``"categories"``
+for that vocabulary), so the first N of a longer list are the N of a shorter one (the
+data-size ablation takes prefixes).
 """
 
 from __future__ import annotations
