@@ -66,6 +66,22 @@ def load_vocabulary(
     return tuple(names)
 
 
+def _object_command(rng: np.random.Generator, name: str) -> str:
+    group = TEMPLATES["train"]["object"]
+    return group[int(rng.integers(len(group)))].format(obj=name)
+
+
+def _part_command(rng: np.random.Generator, name: str, parts: Sequence[str]) -> str:
+    """A ``part`` command: the part drawn first, then the template (the shipped order)."""
+    part = parts[int(rng.integers(len(parts)))]
+    group = TEMPLATES["train"]["part"]
+    return group[int(rng.integers(len(group)))].format(obj=name, part=part)
+
+
+def _reference(text: str, voice: str, seed: int) -> dict:
+    return {"text": text, "voice": voice, "seed": seed % 2**31, "condition": "clean"}
+
+
 VOCABULARIES = ("others", "all", "categories")
 
 
@@ -103,13 +119,10 @@ def vocabulary_speech(
         rng = np.random.default_rng(s)
         name = names[int(rng.integers(len(names)))]
         if rng.random() < 0.5:
-            group = TEMPLATES["train"]["object"]
-            text = group[int(rng.integers(len(group)))].format(obj=name)
+            text = _object_command(rng, name)
         else:
-            group = TEMPLATES["train"]["part"]
-            part = parts[int(rng.integers(len(parts)))]
-            text = group[int(rng.integers(len(group)))].format(obj=name, part=part)
-        out.append({"text": text, "voice": voice, "seed": s % 2**31, "condition": "clean"})
+            text = _part_command(rng, name, parts)
+        out.append(_reference(text, voice, s))
     return out
 
 
@@ -128,13 +141,10 @@ def category_speech(
         cat = cats[int(rng.integers(len(cats)))]
         name = cat.phrases[int(rng.integers(len(cat.phrases)))].lower()
         if rng.random() < 0.5 and cat.grasp_parts:
-            group = TEMPLATES["train"]["part"]
-            part = spoken(cat.grasp_parts[int(rng.integers(len(cat.grasp_parts)))])
-            text = group[int(rng.integers(len(group)))].format(obj=name, part=part)
+            text = _part_command(rng, name, [spoken(p) for p in cat.grasp_parts])
         else:
-            group = TEMPLATES["train"]["object"]
-            text = group[int(rng.integers(len(group)))].format(obj=name)
-        out.append({"text": text, "voice": voice, "seed": s % 2**31, "condition": "clean"})
+            text = _object_command(rng, name)
+        out.append(_reference(text, voice, s))
     return out
 
 
