@@ -8,6 +8,7 @@ import json
 
 import pytest
 
+from s2g_bench.bench.aggregate import aggregate
 from s2g_bench.bench.evaluate import evaluate_suite, plan_units
 from s2g_bench.bench.suites import list_suites, load_suite, parse_suite
 from s2g_bench.cli import main
@@ -149,6 +150,24 @@ def test_results_schema_and_report(serial_run):
     report = (out / "report.md").read_text()
     assert "## Detection" in report and "## Execution" in report and "gt-oracle" in report
     assert (out / "latency.png").stat().st_size > 1000
+
+
+def test_rerun_std_is_zero_only_when_the_reruns_agree():
+    def row(rerun: int, ok: bool, split: str) -> dict:
+        return {
+            "suite": "s", "metric": "detection", "policy": "p", "condition": "c", "voice": "v",
+            "acoustic": "clean", "camera": "none", "rerun": rerun, "success": ok,
+            "category_split": split, "latency_ms": 1.0, "cls_latency_ms": None,
+            "failure_reason": None if ok else "missed",
+        }  # fmt: skip
+
+    each = [(True, "seen"), (False, "seen"), (True, "unseen")]  # S 1/2, U 1, H 2/3
+    rows = [row(r, ok, split) for r in range(10) for ok, split in each]
+    equal = aggregate(rows)[0]  # np.std of ten equal 2/3 is 1.1e-16, not 0
+    assert equal["H_std"] == 0.0 and equal["success_std"] == 0.0
+    assert equal["H"] == 2 / 3 and equal["S_std"] == 0.0
+    differing = aggregate([*rows, row(10, True, "seen"), row(10, True, "unseen")])[0]
+    assert differing["success_std"] > 0.0 and differing["reruns"] == 11
 
 
 def test_same_seed_same_results(serial_run, tmp_path):

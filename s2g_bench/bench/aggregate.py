@@ -24,6 +24,8 @@ def _mean_std(values: Sequence[float]) -> tuple[float, float]:
     v = np.asarray([x for x in values if x is not None and not math.isnan(x)], np.float64)
     if not v.size:
         return float("nan"), float("nan")
+    if v.min() == v.max():  # equal re-runs: exactly 0, not the mean's rounding error
+        return float(v[0]), 0.0
     return float(v.mean()), float(v.std())
 
 
