@@ -1,0 +1,78 @@
+"""Whether horizontal-flip test-time augmentation would help the teacher or a student.
+
+    python benchmarks/flip_tta.py --policy speech2grasp --split test --threads 2
+
+On every sample of the split (clean image; the true text for the teacher, clean speech of the
+training voice for the student) it scores the top-1 grasp of the maps as shipped and of the
+mean of those maps and the maps of the mirrored image, mirrored back (sin 2theta negated; the
+commands never name sides, and ``train-teacher --hflip`` trains on mirrored scenes). Not used
+by any policy: it doubles the network's cost. Prints JSON.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+import numpy as np
+import torch
+
+from s2g_bench.bench.metrics import grasp_success, seen_unseen
+from s2g_bench.data.dataset import GraspDataset, make_loader
+from s2g_bench.models.postprocess import maps_to_image_rects
+from s2g_bench.paths import default_dataset_dir
+from s2g_bench.student.evaluate import sample_tokens
+from s2g_bench.student.policy import load_student
+from s2g_bench.train.policy import load_teacher
+
+
+def unmirror(maps: torch.Tensor) -> torch.Tensor:
+    """Maps (B, 4, h, w) of a mirrored image -> the maps of the image (sin 2theta negated)."""
+    out = torch.flip(maps, [-1])
+    out[:, 2] = -out[:, 2]
+    return out
+
+
+def scores(ds: GraspDataset, rects: np.ndarray) -> dict:
+    ok = [grasp_success(rects[i], ds.target_rects(i)) for i in range(len(ds))]
+    return seen_unseen(ok, [s["category_split"] for s in ds.samples])
+
+
+@torch.no_grad()
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--policy", default="speech2grasp", help="a student, or 'teacher'")
+    ap.add_argument("--data", default=None, help="dataset folder (default: the full dataset)")
+    ap.add_argument("--split", default="test")
+    ap.add_argument("--threads", type=int, default=2)
+    args = ap.parse_args()
+    torch.set_num_threads(args.threads)
+    is_teacher = args.policy.startswith("teacher")
+    model = load_teacher(args.policy) if is_teacher else load_student(args.policy)
+    model.eval()
+    data = args.data or default_dataset_dir()
+    ds = GraspDataset(data, args.split, model.cfg.crop, model.cfg.map_scale)
+    tokens = None if is_teacher else sample_tokens(model, ds)
+
+    def maps(images: torch.Tensor, batch: dict) -> torch.Tensor:
+        if tokens is None:
+            text, mask = model.text_tokens(batch["instructions"])
+            return model(images, text, mask, image_index=batch["image_index"])["maps"]
+        speech = tokens[batch["index"]]
+        return model.forward_speech(images, speech, batch["image_index"])["maps"]
+
+    shipped = np.zeros((len(ds), 5), np.float32)
+    flipped = shipped.copy()
+    for batch in make_loader(ds, 32, seed=None):
+        idx = batch["index"].numpy()
+        m = maps(batch["images"], batch)
+        mean = 0.5 * (m + unmirror(maps(torch.flip(batch["images"], [-1]), batch)))
+        shipped[idx] = maps_to_image_rects(m.numpy(), model.cfg)
+        flipped[idx] = maps_to_image_rects(mean.numpy(), model.cfg)
+    result = {"policy": args.policy, "split": args.split, "shipped": scores(ds, shipped)}
+    result["flip_mean"] = scores(ds, flipped)
+    print(json.dumps(result, indent=1))
+
+
+if __name__ == "__main__":
+    main()
