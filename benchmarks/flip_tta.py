@@ -23,7 +23,7 @@ from s2g_bench.models.postprocess import maps_to_image_rects
 from s2g_bench.paths import default_dataset_dir
 from s2g_bench.student.evaluate import sample_tokens
 from s2g_bench.student.policy import load_student
-from s2g_bench.train.policy import load_teacher
+from s2g_bench.train.policy import load_teacher, policy_path
 
 
 def unmirror(maps: torch.Tensor) -> torch.Tensor:
@@ -41,13 +41,16 @@ def scores(ds: GraspDataset, rects: np.ndarray) -> dict:
 @torch.no_grad()
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--policy", default="speech2grasp", help="a student, or 'teacher'")
+    ap.add_argument(
+        "--policy", default="speech2grasp", help="a student, or a teacher (name or folder)"
+    )
     ap.add_argument("--data", default=None, help="dataset folder (default: the full dataset)")
     ap.add_argument("--split", default="test")
     ap.add_argument("--threads", type=int, default=2)
     args = ap.parse_args()
     torch.set_num_threads(args.threads)
-    is_teacher = args.policy.startswith("teacher")
+    card = json.loads((policy_path(args.policy) / "card.json").read_text())
+    is_teacher = card.get("kind") != "student"  # teacher cards carry no kind
     model = load_teacher(args.policy) if is_teacher else load_student(args.policy)
     model.eval()
     data = args.data or default_dataset_dir()
