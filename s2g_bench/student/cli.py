@@ -168,7 +168,7 @@ def add_subcommands(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--out", default=str(cache_dir() / "runs" / "speech2grasp"), help="run folder")
     p.add_argument("--teacher", default="teacher", help="teacher policy name or folder")
     p.add_argument("--speech-samples", type=int, default=4000, help="first N train samples")
-    p.add_argument("--epochs", type=int, default=4)
+    p.add_argument("--epochs", type=int, default=6)
     p.add_argument("--batch-size", type=int, default=32)
     p.add_argument("--lr", type=float, default=1e-3, help="projector's peak learning rate")
     p.add_argument("--stage-lr-scale", type=float, default=0.1, help="first stages' lr share")

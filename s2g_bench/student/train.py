@@ -101,7 +101,7 @@ class StudentTrainConfig:
     teacher: str = "teacher"
     model: StudentConfig = field(default_factory=StudentConfig)
     speech_samples: int = 4000
-    epochs: int = 4
+    epochs: int = 6
     batch_size: int = 32
     lr: float = 1e-3
     stage_lr_scale: float = 0.1
