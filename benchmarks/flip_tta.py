@@ -18,19 +18,13 @@ import numpy as np
 import torch
 
 from s2g_bench.bench.metrics import grasp_success, seen_unseen
+from s2g_bench.data.augment import hflip_grasp_maps, hflip_images
 from s2g_bench.data.dataset import GraspDataset, make_loader
 from s2g_bench.models.postprocess import maps_to_image_rects
 from s2g_bench.paths import default_dataset_dir
 from s2g_bench.student.evaluate import sample_tokens
 from s2g_bench.student.policy import load_student
 from s2g_bench.train.policy import load_teacher, policy_path
-
-
-def unmirror(maps: torch.Tensor) -> torch.Tensor:
-    """Maps (B, 4, h, w) of a mirrored image -> the maps of the image (sin 2theta negated)."""
-    out = torch.flip(maps, [-1])
-    out[:, 2] = -out[:, 2]
-    return out
 
 
 def scores(ds: GraspDataset, rects: np.ndarray) -> dict:
@@ -69,7 +63,9 @@ def main() -> None:
     for batch in make_loader(ds, 32, seed=None):
         idx = batch["index"].numpy()
         m = maps(batch["images"], batch)
-        mean = 0.5 * (m + unmirror(maps(torch.flip(batch["images"], [-1]), batch)))
+        every = np.ones(len(batch["images"]), bool)
+        mirrored = maps(hflip_images(batch["images"], every, model.cfg.crop), batch)
+        mean = 0.5 * (m + hflip_grasp_maps(mirrored, batch["image_index"], every))
         shipped[idx] = maps_to_image_rects(m.numpy(), model.cfg)
         flipped[idx] = maps_to_image_rects(mean.numpy(), model.cfg)
     result = {"policy": args.policy, "split": args.split, "shipped": scores(ds, shipped)}

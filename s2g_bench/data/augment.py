@@ -32,17 +32,34 @@ def hflip_batch(
         New (images, maps). A mirrored rectangle's angle theta becomes -theta: cos 2theta
         stays, sin 2theta changes sign; quality and width only move.
     """
-    flip_t = torch.as_tensor(np.asarray(flip, bool))
-    if not flip_t.any():
+    if not np.asarray(flip, bool).any():
         return images, maps
+    return hflip_images(images, flip, crop), hflip_grasp_maps(maps, image_index, flip)
+
+
+def hflip_images(
+    images: torch.Tensor, flip: np.ndarray, crop: tuple[int, int, int, int]
+) -> torch.Tensor:
+    """Mirrors the scenes ``flip`` (S,) chooses of ``images`` (S, 3, H, W) left to right inside
+    ``crop``'s columns, a new tensor (the pixels outside the crop stay)."""
+    flip_t = torch.as_tensor(np.asarray(flip, bool))
     _, left, _, width = crop
     images = images.clone()
     inside = images[flip_t, ..., left : left + width]
     images[flip_t, ..., left : left + width] = inside.flip(-1)
+    return images
+
+
+def hflip_grasp_maps(
+    maps: torch.Tensor, image_index: torch.Tensor, flip: np.ndarray
+) -> torch.Tensor:
+    """Grasp maps (B, 4, h, w) over the crop as the mirrored scenes ``flip`` (S,) would have
+    them, a new tensor: mirrored, sin 2theta negated (``image_index`` (B,) gives each row's
+    scene). Its own inverse."""
     maps = hflip_masks(maps, image_index, flip)
-    rows = flip_t[image_index]
+    rows = torch.as_tensor(np.asarray(flip, bool))[image_index]
     maps[rows, 2] = -maps[rows, 2]
-    return images, maps
+    return maps
 
 
 def hflip_masks(masks: torch.Tensor, image_index: torch.Tensor, flip: np.ndarray) -> torch.Tensor:
