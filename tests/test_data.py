@@ -7,7 +7,7 @@ import pytest
 
 from s2g_bench.bench.metrics import grasp_success
 from s2g_bench.data.dataset import GraspDataset, make_loader
-from s2g_bench.data.generate import DataConfig, generate
+from s2g_bench.data.generate import DataConfig, generate, sized_config
 from s2g_bench.data.grasp_maps import maps_to_rects, rects_to_maps
 from s2g_bench.data.shards import write_npz
 from s2g_bench.errors import ConfigError
@@ -97,6 +97,17 @@ def test_same_seed_same_bytes_and_resume(tiny, tmp_path):
     for row in manifest["shards"]:
         assert (other / row["file"]).read_bytes() == (tiny / row["file"]).read_bytes()
     assert (other / "manifest.json").read_bytes() == (tiny / "manifest.json").read_bytes()
+
+
+def test_larger_train_split_keeps_the_smaller_datasets_shards(tiny, tmp_path):
+    cfg = sized_config(15000, train=24000)
+    assert cfg.samples == {"train": 24000, "val": 1000, "test": 2000}
+    assert sized_config(15000).samples == {"train": 12000, "val": 1000, "test": 2000}
+    bigger = DataConfig(samples={"train": 9, "val": 2, "test": 4}, samples_per_shard=3)
+    generate(tmp_path / "big", bigger, progress=False)
+    for row in json.loads((tiny / "manifest.json").read_text())["shards"]:
+        assert (tmp_path / "big" / row["file"]).read_bytes() == (tiny / row["file"]).read_bytes()
+    assert (tmp_path / "big" / "train-0002.npz").exists()
 
 
 def test_other_config_is_refused(tiny):

@@ -10,7 +10,9 @@ import time
 def _cmd_generate(args: argparse.Namespace) -> int:
     from s2g_bench.data.generate import generate, sized_config
 
-    cfg = sized_config(args.size, samples_per_shard=args.shard_size, seed=args.seed)
+    cfg = sized_config(
+        args.size, args.train_samples, samples_per_shard=args.shard_size, seed=args.seed
+    )
     t0 = time.time()
     manifest = generate(args.out, cfg, progress=not args.quiet)
     print(
@@ -36,6 +38,12 @@ def add_subcommands(sub: argparse._SubParsersAction) -> None:
         help="dataset folder (rerun with the same arguments to resume)",
     )
     p.add_argument("--size", type=int, default=15000, help="samples in all (80/6.7/13.3%% split)")
+    p.add_argument(
+        "--train-samples",
+        type=int,
+        default=None,
+        help="train samples instead of 80%% of --size (val and test stay those of --size)",
+    )
     p.add_argument("--shard-size", type=int, default=500, help="samples a shard")
     p.add_argument("--seed", type=int, default=0, help="data seed (0-8999)")
     p.add_argument("--quiet", action="store_true")

@@ -72,10 +72,16 @@ class DataConfig:
         return {"format_version": FORMAT_VERSION, **d}
 
 
-def sized_config(total: int = 15000, **kwargs: Any) -> DataConfig:
-    """A config with ``total`` samples split 80 / 6.7 / 13.3 % into train / val / test."""
+def sized_config(total: int = 15000, train: int | None = None, **kwargs: Any) -> DataConfig:
+    """A config with ``total`` samples split 80 / 6.7 / 13.3 % into train / val / test.
+
+    ``train`` overrides the train count alone. Shard seeds do not depend on the counts, so a
+    larger train split keeps the val and test splits and the first train shards of the
+    ``total``-sized dataset, file for file.
+    """
     val, test = round(total / 15), round(2 * total / 15)
-    return DataConfig(samples={"train": total - val - test, "val": val, "test": test}, **kwargs)
+    train = total - val - test if train is None else train
+    return DataConfig(samples={"train": train, "val": val, "test": test}, **kwargs)
 
 
 def shard_names(cfg: DataConfig) -> list[tuple[str, int, int]]:
