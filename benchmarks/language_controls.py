@@ -34,13 +34,13 @@ from s2g_bench.data.dataset import GraspDataset
 from s2g_bench.train.evaluate import predict_split
 
 
-def _on_object(ds: GraspDataset, rect: np.ndarray, scene: int, obj: int) -> bool:
+def on_object(ds: GraspDataset, rect: np.ndarray, scene: int, obj: int) -> bool:
     u = int(np.clip(np.floor(rect[0]), 0, ds.masks.shape[2] - 1))
     v = int(np.clip(np.floor(rect[1]), 0, ds.masks.shape[1] - 1))
     return bool(ds.masks[scene, v, u] == obj)
 
 
-def _selection_and_geometry(ok: list[bool], on: list[bool], splits: list[str]) -> dict:
+def selection_and_geometry(ok: list[bool], on: list[bool], splits: list[str]) -> dict:
     """Per category split: how often the grasp's centre is on the named object (selection) and
     how often it succeeds when it is (the rectangle's geometry)."""
     out = {}
@@ -74,14 +74,14 @@ def language_controls(teacher, nolang, ds: GraspDataset, min_objects: int = 3) -
     splits = [ds.samples[i]["category_split"] for i in keep]
     named = [grasp_success(pred[i], ds.target_rects(i)) for i in keep]
     on_target = [
-        _on_object(ds, pred[i], ds.samples[i]["scene"], ds.samples[i]["object"]) for i in keep
+        on_object(ds, pred[i], ds.samples[i]["scene"], ds.samples[i]["object"]) for i in keep
     ]
     out: dict[str, Any] = {
         "min_objects": min_objects,
         "samples": len(keep),
         "named": seen_unseen(named, splits),
         "named_on_target_object": float(np.mean(on_target)),
-        "named_by_split": _selection_and_geometry(named, on_target, splits),
+        "named_by_split": selection_and_geometry(named, on_target, splits),
     }
     if pred_nolang is not None:
         ok = [grasp_success(pred_nolang[i], ds.target_rects(i)) for i in keep]
@@ -91,11 +91,11 @@ def language_controls(teacher, nolang, ds: GraspDataset, min_objects: int = 3) -
         )
     pairs = [(i, j) for i, j in other.items()]
     on_other = [
-        _on_object(ds, pred_swap[i], ds.samples[j]["scene"], ds.samples[j]["object"])
+        on_object(ds, pred_swap[i], ds.samples[j]["scene"], ds.samples[j]["object"])
         for i, j in pairs
     ]
     on_orig = [
-        _on_object(ds, pred_swap[i], ds.samples[i]["scene"], ds.samples[i]["object"])
+        on_object(ds, pred_swap[i], ds.samples[i]["scene"], ds.samples[i]["object"])
         for i, j in pairs
     ]
     other_ok = [grasp_success(pred_swap[i], ds.target_rects(j)) for i, j in pairs]

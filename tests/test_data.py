@@ -35,6 +35,19 @@ def test_maps_round_trip():
         assert maps[0].max() == 1.0 and np.all(np.abs(maps[1:3]) <= 1) and maps[3].max() <= 1
 
 
+def test_decoding_within_a_mask_picks_the_best_peak_there():
+    strong, weak = [60.0, 40.0, 0.5, 24.0, 12.0], [170.0, 110.0, -1.0, 16.0, 8.0]
+    maps = rects_to_maps(np.array([strong, weak]), (80, 112), 0.5)
+    maps[0] *= np.where(np.arange(112) < 56, 1.0, 0.6)  # the left grasp is the stronger one
+    assert grasp_success(maps_to_rects(maps, 0.5)[0], np.array([strong]))
+    right = np.zeros((80, 112), bool)
+    right[:, 70:] = True
+    inside = maps_to_rects(maps, 0.5, within=right)[0]
+    assert grasp_success(inside, np.array([weak])) and not grasp_success(inside, np.array([strong]))
+    with pytest.raises(ConfigError, match="non-empty"):
+        maps_to_rects(maps, 0.5, within=np.zeros((80, 112), bool))
+
+
 def test_hflip_mirrors_images_and_grasps_inside_the_crop():
     import torch
 

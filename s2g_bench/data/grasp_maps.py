@@ -14,6 +14,7 @@ import cv2
 import numpy as np
 from scipy import ndimage
 
+from s2g_bench.errors import ConfigError
 from s2g_bench.sim import rectangle
 
 MAP_NAMES = ("quality", "cos", "sin", "width")
@@ -82,7 +83,11 @@ def peak_local_max(
 
 
 def maps_to_rects(
-    maps: np.ndarray, scale: float = 1.0, height_ratio: float = 0.5, num: int = 1
+    maps: np.ndarray,
+    scale: float = 1.0,
+    height_ratio: float = 0.5,
+    num: int = 1,
+    within: np.ndarray | None = None,
 ) -> np.ndarray:
     """Decodes one sample's predicted maps into its best rectangles.
 
@@ -91,11 +96,17 @@ def maps_to_rects(
         scale: Map pixels per output pixel (as in :func:`rects_to_maps`).
         height_ratio: Jaw height as a share of the predicted opening.
         num: Number of rectangles, strongest quality peak first.
+        within: (H, W) bool, look for peaks only there (after smoothing); None: everywhere.
+            For diagnostics, e.g. an oracle that knows the target's pixels.
 
     Returns:
         (num, 5) float32 ``[cx, cy, angle, width, height]`` in output pixels.
     """
     q, angle, width = smooth_maps(maps)
+    if within is not None:
+        if within.shape != q.shape or not within.any():
+            raise ConfigError(f"within must be a non-empty {q.shape} mask, got {within.shape}")
+        q = np.where(within, q, -np.inf)
     peaks = peak_local_max(q, num_peaks=num)
     out = []
     for r, c in peaks:

@@ -1,0 +1,109 @@
+"""Where a teacher's success is lost: selection against geometry, per category split and
+per category, and an oracle that knows the target's pixels.
+
+    python benchmarks/teacher_breakdown.py --policy teacher teacher-nolang --split test
+
+For every sample (clean image, the true text), beside the metric's success of the top-1 grasp:
+- ``on_target_object``: the share of top-1 centres on the named object's pixels (selection);
+  ``success_when_on_target``: the success of those (geometry);
+- ``oracle_selection_success``: the success of the best grasp of the same maps inside the named
+  object's mask (:meth:`~s2g_bench.data.dataset.GraspDataset.target_mask`), as if selection were
+  perfect. For the no-language ablation this is the geometry of a grasp map the words never
+  touched.
+
+Prints JSON (``--out`` also writes it); ``--by-category`` adds the per-category rows.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from collections import defaultdict
+from pathlib import Path
+
+import numpy as np
+import torch
+from language_controls import on_object, selection_and_geometry
+
+from s2g_bench.bench.metrics import grasp_success
+from s2g_bench.data.dataset import GraspDataset, make_loader
+from s2g_bench.models.postprocess import maps_to_image_rects
+from s2g_bench.paths import default_dataset_dir
+from s2g_bench.train.policy import load_teacher
+
+
+@torch.no_grad()
+def breakdown(model, ds: GraspDataset, by_category: bool = False) -> dict:
+    """The figures of the module docstring for one teacher on ``ds``."""
+    top1 = np.zeros((len(ds), 5), np.float32)
+    oracle = top1.copy()
+    for batch in make_loader(ds, 32, seed=None):
+        idx = batch["index"].numpy()
+        tokens, mask = model.text_tokens(batch["instructions"])
+        maps = model(batch["images"], tokens, mask, image_index=batch["image_index"])["maps"]
+        maps = maps.numpy()
+        top1[idx] = maps_to_image_rects(maps, model.cfg)
+        oracle[idx] = maps_to_image_rects(maps, model.cfg, within=batch["target_masks"].numpy())
+    rows = []
+    for i, s in enumerate(ds.samples):
+        gts = ds.target_rects(i)
+        rows.append(
+            {
+                "target": s["target"],
+                "split": s["category_split"],
+                "ok": grasp_success(top1[i], gts),
+                "on": on_object(ds, top1[i], s["scene"], s["object"]),
+                "oracle": grasp_success(oracle[i], gts),
+            }
+        )
+    splits = [r["split"] for r in rows]
+    out = selection_and_geometry([r["ok"] for r in rows], [r["on"] for r in rows], splits)
+    for split, entry in out.items():
+        mine = [r for r in rows if r["split"] == split]
+        entry["success"] = float(np.mean([r["ok"] for r in mine])) if mine else None
+        entry["oracle_selection_success"] = (
+            float(np.mean([r["oracle"] for r in mine])) if mine else None
+        )
+    result: dict = {"by_split": out}
+    if by_category:
+        groups: dict[str, list[dict]] = defaultdict(list)
+        for r in rows:
+            groups[r["target"]].append(r)
+        result["by_category"] = {
+            name: {
+                "split": g[0]["split"],
+                "samples": len(g),
+                "on_target_object": float(np.mean([r["on"] for r in g])),
+                "success": float(np.mean([r["ok"] for r in g])),
+                "oracle_selection_success": float(np.mean([r["oracle"] for r in g])),
+            }
+            for name, g in sorted(groups.items())
+        }
+    return result
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--policy", nargs="+", default=["teacher"], help="teacher names or folders")
+    ap.add_argument("--data", default=None, help="dataset folder (default: the full dataset)")
+    ap.add_argument("--split", default="test", choices=["train", "val", "test"])
+    ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument("--by-category", action="store_true", help="add per-category rows")
+    ap.add_argument("--out", default=None, help="also write the JSON here")
+    args = ap.parse_args()
+    torch.set_num_threads(args.threads)
+    result = {"split": args.split}
+    for name in args.policy:
+        model = load_teacher(name).eval()
+        ds = GraspDataset(
+            args.data or default_dataset_dir(), args.split, model.cfg.crop, model.cfg.map_scale
+        )
+        result[name] = breakdown(model, ds, args.by_category)
+    text = json.dumps(result, indent=1)
+    print(text)
+    if args.out:
+        Path(args.out).write_text(text + "\n")
+
+
+if __name__ == "__main__":
+    main()
