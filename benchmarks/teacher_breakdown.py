@@ -60,10 +60,8 @@ def breakdown(model, ds: GraspDataset, by_category: bool = False) -> dict:
     out = selection_and_geometry([r["ok"] for r in rows], [r["on"] for r in rows], splits)
     for split, entry in out.items():
         mine = [r for r in rows if r["split"] == split]
-        entry["success"] = float(np.mean([r["ok"] for r in mine])) if mine else None
-        entry["oracle_selection_success"] = (
-            float(np.mean([r["oracle"] for r in mine])) if mine else None
-        )
+        entry["success"] = _rate(mine, "ok")
+        entry["oracle_selection_success"] = _rate(mine, "oracle")
     result: dict = {"by_split": out}
     if by_category:
         groups: dict[str, list[dict]] = defaultdict(list)
@@ -73,13 +71,18 @@ def breakdown(model, ds: GraspDataset, by_category: bool = False) -> dict:
             name: {
                 "split": g[0]["split"],
                 "samples": len(g),
-                "on_target_object": float(np.mean([r["on"] for r in g])),
-                "success": float(np.mean([r["ok"] for r in g])),
-                "oracle_selection_success": float(np.mean([r["oracle"] for r in g])),
+                "on_target_object": _rate(g, "on"),
+                "success": _rate(g, "ok"),
+                "oracle_selection_success": _rate(g, "oracle"),
             }
             for name, g in sorted(groups.items())
         }
     return result
+
+
+def _rate(rows: list[dict], key: str) -> float | None:
+    """The share of ``rows`` whose ``key`` is true (None for no rows)."""
+    return float(np.mean([r[key] for r in rows])) if rows else None
 
 
 def main() -> None:
