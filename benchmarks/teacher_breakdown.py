@@ -11,7 +11,12 @@ For every sample (clean image, the true text), beside the metric's success of th
   perfect. For the no-language ablation this is the geometry of a grasp map the words never
   touched.
 
-Prints JSON (``--out`` also writes it); ``--by-category`` adds the per-category rows.
+Prints JSON (``--out`` also writes it; ``metrics`` holds S, U and H); ``--by-category`` adds the per-category rows.
+
+``--gate-with TEACHER`` also multiplies each network's quality map by ``sigmoid`` of that
+teacher's target-mask logits for the same text: with ``--policy teacher-nolang --gate-with
+teacher`` it scores maps the words never touched, placed by the teacher's selection (what a
+language-free grasp path gated by a language-driven mask could reach with this selection).
 """
 
 from __future__ import annotations
@@ -25,7 +30,7 @@ import numpy as np
 import torch
 from language_controls import on_object, selection_and_geometry
 
-from s2g_bench.bench.metrics import grasp_success
+from s2g_bench.bench.metrics import grasp_success, seen_unseen
 from s2g_bench.data.dataset import GraspDataset, make_loader
 from s2g_bench.models.postprocess import maps_to_image_rects
 from s2g_bench.paths import default_dataset_dir
@@ -33,14 +38,19 @@ from s2g_bench.train.policy import load_teacher
 
 
 @torch.no_grad()
-def breakdown(model, ds: GraspDataset, by_category: bool = False) -> dict:
-    """The figures of the module docstring for one teacher on ``ds``."""
+def breakdown(model, ds: GraspDataset, by_category: bool = False, gate=None) -> dict:
+    """The figures of the module docstring for one teacher on ``ds`` (``gate``: the teacher
+    whose target mask gates its quality, or None)."""
     top1 = np.zeros((len(ds), 5), np.float32)
     oracle = top1.copy()
     for batch in make_loader(ds, 32, seed=None):
         idx = batch["index"].numpy()
         tokens, mask = model.text_tokens(batch["instructions"])
         maps = model(batch["images"], tokens, mask, image_index=batch["image_index"])["maps"]
+        if gate is not None:
+            g_tokens, g_mask = gate.text_tokens(batch["instructions"])  # the words, always
+            logits = gate(batch["images"], g_tokens, g_mask, image_index=batch["image_index"])
+            maps[:, 0] *= torch.sigmoid(logits["mask"])
         maps = maps.numpy()
         top1[idx] = maps_to_image_rects(maps, model.cfg)
         oracle[idx] = maps_to_image_rects(maps, model.cfg, within=batch["target_masks"].numpy())
@@ -62,7 +72,7 @@ def breakdown(model, ds: GraspDataset, by_category: bool = False) -> dict:
         mine = [r for r in rows if r["split"] == split]
         entry["success"] = _rate(mine, "ok")
         entry["oracle_selection_success"] = _rate(mine, "oracle")
-    result: dict = {"by_split": out}
+    result: dict = {"metrics": seen_unseen([r["ok"] for r in rows], splits), "by_split": out}
     if by_category:
         groups: dict[str, list[dict]] = defaultdict(list)
         for r in rows:
@@ -92,16 +102,20 @@ def main() -> None:
     ap.add_argument("--split", default="test", choices=["train", "val", "test"])
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--by-category", action="store_true", help="add per-category rows")
+    ap.add_argument("--gate-with", default=None, help="a teacher whose target mask gates each")
     ap.add_argument("--out", default=None, help="also write the JSON here")
     args = ap.parse_args()
     torch.set_num_threads(args.threads)
-    result = {"split": args.split}
+    gate = load_teacher(args.gate_with).eval() if args.gate_with else None
+    if gate is not None and not gate.cfg.mask_head:
+        raise SystemExit(f"--gate-with {args.gate_with}: that teacher has no mask head")
+    result = {"split": args.split, "gate_with": args.gate_with}
     for name in args.policy:
         model = load_teacher(name).eval()
         ds = GraspDataset(
             args.data or default_dataset_dir(), args.split, model.cfg.crop, model.cfg.map_scale
         )
-        result[name] = breakdown(model, ds, args.by_category)
+        result[name] = breakdown(model, ds, args.by_category, gate)
     text = json.dumps(result, indent=1)
     print(text)
     if args.out:
