@@ -9,7 +9,7 @@ on the teacher's own target-mask logits, with nothing fitted. For each scene it 
 instruction per seen category (``"grasp the <first spoken name>"``), and the named text ``w``'s
 gate becomes ``sigmoid(L_w) * exp(L_w) / (exp(L_w) + sum_c exp(L_c))`` over those categories'
 logits ``L_c``: on an object a seen name claims more strongly than ``w`` does, the grasp
-fades. A seen target keeps at least half its share (its own name is among the ``c``).
+fades. A seen target keeps about half its share (its own name is among the ``c``).
 
 Scores the top-1 grasp with the teacher's gate and with this one, on every sample (clean image,
 the true text), and for the unseen targets of scenes with 2 or more objects the share whose

@@ -11,7 +11,8 @@ For every sample (clean image, the true text), beside the metric's success of th
   perfect. For the no-language ablation this is the geometry of a grasp map the words never
   touched.
 
-Prints JSON (``--out`` also writes it; ``metrics`` holds S, U and H); ``--by-category`` adds the per-category rows.
+Prints JSON (``--out`` also writes it; ``metrics`` holds S, U and H); ``--by-category`` adds
+the per-category rows.
 
 ``--gate-with TEACHER`` also multiplies each network's quality map by ``sigmoid`` of that
 teacher's target-mask logits for the same text: with ``--policy teacher-nolang --gate-with
