@@ -45,13 +45,12 @@ def competition_gate(named: np.ndarray, known: np.ndarray) -> np.ndarray:
 
 def least_claimed(ds: GraspDataset, scene: int, known: np.ndarray) -> int:
     """The object of ``scene`` whose pixels the seen names' logits (C, h, w) claim least."""
-    top, left, h, w = ds.crop
-    step = round(1 / ds.map_scale)
-    seg = ds.masks[scene, top : top + h : step, left : left + w : step]
-    claims = [
-        (1 / (1 + np.exp(-known[:, seg == j]))).mean(1).max() if (seg == j).any() else np.inf
-        for j in range(len(ds.scene_objects[scene]))
-    ]
+    claims = []
+    for j in range(len(ds.scene_objects[scene])):
+        pixels = ds.object_mask(scene, j)
+        claims.append(
+            (1 / (1 + np.exp(-known[:, pixels]))).mean(1).max() if pixels.any() else np.inf
+        )
     return int(np.argmin(claims))
 
 

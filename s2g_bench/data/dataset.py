@@ -116,8 +116,12 @@ class GraspDataset(torch.utils.data.Dataset):
     def target_mask(self, i: int) -> np.ndarray:
         """(h, w) bool: sample ``i``'s target object's pixels over the crop, at map resolution."""
         s = self.samples[i]
+        return self.object_mask(s["scene"], s["object"])
+
+    def object_mask(self, scene: int, obj: int) -> np.ndarray:
+        """(h, w) bool: object ``obj`` of ``scene``'s pixels over the crop, at map resolution."""
         top, left, h, w = self.crop
-        mask = self.masks[s["scene"], top : top + h, left : left + w] == s["object"]
+        mask = self.masks[scene, top : top + h, left : left + w] == obj
         size = (round(w * self.map_scale), round(h * self.map_scale))
         return cv2.resize(mask.astype(np.uint8), size, interpolation=cv2.INTER_NEAREST) > 0
 
