@@ -18,7 +18,7 @@ import numpy as np
 import torch
 
 from s2g_bench.bench.metrics import grasp_success, seen_unseen
-from s2g_bench.data.augment import hflip_grasp_maps, hflip_images
+from s2g_bench.data.augment import mirror_grasp_maps, mirror_images
 from s2g_bench.data.dataset import GraspDataset, make_loader
 from s2g_bench.models.postprocess import maps_to_image_rects
 from s2g_bench.paths import default_dataset_dir
@@ -64,8 +64,8 @@ def main() -> None:
         idx = batch["index"].numpy()
         m = maps(batch["images"], batch)
         every = np.ones(len(batch["images"]), bool)
-        mirrored = maps(hflip_images(batch["images"], every, model.cfg.crop), batch)
-        mean = 0.5 * (m + hflip_grasp_maps(mirrored, batch["image_index"], every))
+        mirrored = maps(mirror_images(batch["images"], every, model.cfg.crop), batch)
+        mean = 0.5 * (m + mirror_grasp_maps(mirrored, batch["image_index"], every))
         shipped[idx] = maps_to_image_rects(m.numpy(), model.cfg)
         flipped[idx] = maps_to_image_rects(mean.numpy(), model.cfg)
     result = {"policy": args.policy, "split": args.split, "shipped": scores(ds, shipped)}

@@ -48,10 +48,10 @@ def test_decoding_within_a_mask_picks_the_best_peak_there():
         maps_to_rects(maps, 0.5, within=np.zeros((80, 112), bool))
 
 
-def test_hflip_mirrors_images_and_grasps_inside_the_crop():
+def test_mirror_flips_images_and_grasps_inside_the_crop():
     import torch
 
-    from s2g_bench.data.augment import hflip_batch, hflip_masks
+    from s2g_bench.data.augment import mirror_batch, mirror_masks
 
     crop = (40, 16, 160, 192)  # (top, left, height, width): mirrored about x = 16 + 96
     rects = [np.array([[70.0, 90.0, 0.5, 24.0, 12.0]]), np.array([[150.0, 120.0, -1.2, 20, 10]])]
@@ -63,7 +63,7 @@ def test_hflip_mirrors_images_and_grasps_inside_the_crop():
 
     images = torch.randint(0, 256, (2, 3, 224, 224), dtype=torch.uint8)
     maps = torch.from_numpy(np.stack([maps_of(r) for r in rects]))
-    flipped_images, flipped_maps = hflip_batch(
+    flipped_images, flipped_maps = mirror_batch(
         images, maps, torch.tensor([0, 1]), np.array([True, False]), crop
     )
     inside = slice(crop[1], crop[1] + crop[3])
@@ -78,13 +78,29 @@ def test_hflip_mirrors_images_and_grasps_inside_the_crop():
     mirrored[:, 2] *= -1
     assert np.hypot(*(back[:2] - mirrored[0, :2])) < 2.0 and grasp_success(back, mirrored)
     assert not grasp_success(back, rects[0])  # not where it was
-    twice = hflip_batch(flipped_images, flipped_maps, torch.tensor([0, 1]), [True, False], crop)
+    twice = mirror_batch(flipped_images, flipped_maps, torch.tensor([0, 1]), [True, False], crop)
     assert torch.equal(twice[0], images) and torch.equal(twice[1], maps)
     # Target masks follow their scene: the two samples of scene 0 mirror, scene 1's does not.
     masks = torch.rand(3, 80, 96) > 0.5
-    flipped = hflip_masks(masks, torch.tensor([0, 1, 0]), np.array([True, False]))
+    flipped = mirror_masks(masks, torch.tensor([0, 1, 0]), np.array([True, False]))
     assert torch.equal(flipped[0], masks[0].flip(-1)) and torch.equal(flipped[2], masks[2].flip(-1))
     assert torch.equal(flipped[1], masks[1])
+    # Top to bottom: y -> 2 * 120 - y inside the crop's rows, angle -> -angle again.
+    down_images, down_maps = mirror_batch(
+        images, maps, torch.tensor([0, 1]), np.array([True, False]), crop, vertical=True
+    )
+    rows = slice(crop[0], crop[0] + crop[2])
+    assert torch.equal(down_images[0, :, rows], images[0, :, rows].flip(-2))
+    assert torch.equal(down_images[0, :, : crop[0]], images[0, :, : crop[0]])
+    back = maps_to_rects(down_maps[0].numpy(), 0.5, height_ratio=0.5)[0]
+    back[:2] += (crop[1], crop[0])
+    mirrored = rects[0].copy()
+    mirrored[:, 1] = 2 * (crop[0] + crop[2] / 2) - mirrored[:, 1]
+    mirrored[:, 2] *= -1
+    assert np.hypot(*(back[:2] - mirrored[0, :2])) < 2.0 and grasp_success(back, mirrored)
+    assert not grasp_success(back, rects[0])
+    down = mirror_masks(masks, torch.tensor([0, 1, 0]), np.array([True, False]), vertical=True)
+    assert torch.equal(down[0], masks[0].flip(-2)) and torch.equal(down[1], masks[1])
 
 
 def test_npz_writing_is_deterministic(tmp_path):

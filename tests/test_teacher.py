@@ -144,7 +144,8 @@ def test_training_resumes_where_it_stopped(tmp_path, mask_head):
             batch_size=4,
             threads=1,
             val_limit=2,
-            hflip=True,  # its draws, too, must repeat on resume
+            hflip=True,  # their draws, too, must repeat on resume
+            vflip=True,
         )
 
     full = train_teacher(cfg(tmp_path / "a"), progress=False)

@@ -33,6 +33,7 @@ def _cmd_train(args: argparse.Namespace) -> int:
         threads=args.threads,
         train_limit=args.train_limit,
         hflip=args.hflip,
+        vflip=args.vflip,
         mask_weight=args.mask_weight,
     )
     last = train_teacher(cfg, progress=not args.quiet)
@@ -109,6 +110,7 @@ def add_subcommands(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--train-limit", type=int, default=None, help="use the first N train samples")
     p.add_argument("--no-language", action="store_true", help="the no-language ablation")
     p.add_argument("--hflip", action="store_true", help="mirror half the training scenes")
+    p.add_argument("--vflip", action="store_true", help="also mirror half the scenes top to bottom")
     p.add_argument(
         "--mask-head",
         action="store_true",

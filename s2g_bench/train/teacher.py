@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 import torch
 
-from s2g_bench.data.augment import hflip_batch, hflip_masks
+from s2g_bench.data.augment import mirror_batch, mirror_masks
 from s2g_bench.data.dataset import GraspDataset, make_loader
 from s2g_bench.errors import ConfigError
 from s2g_bench.models.teacher import Teacher, TeacherConfig
@@ -42,7 +42,9 @@ class TrainConfig:
         train_limit: Use only the first N train samples (None: all).
         val_limit: Samples of the val split scored after each epoch.
         hflip: Mirror each training scene left to right with probability 1/2
-            (:func:`~s2g_bench.data.augment.hflip_batch`), drawn from ``(seed, epoch)``.
+            (:func:`~s2g_bench.data.augment.mirror_batch`), drawn from ``(seed, epoch)``.
+        vflip: Also mirror each training scene top to bottom with probability 1/2, drawn
+            independently from ``(seed, epoch, 1)`` (so ``hflip``'s draws are unchanged).
         mask_weight: Weight of the target-mask loss (:func:`mask_loss`; models with
             ``mask_head`` only).
     """
@@ -59,6 +61,7 @@ class TrainConfig:
     train_limit: int | None = None
     val_limit: int = 300
     hflip: bool = False
+    vflip: bool = False
     mask_weight: float = 1.0
 
     def to_json(self) -> dict[str, Any]:
@@ -68,7 +71,7 @@ class TrainConfig:
 
 
 # Training fields added after runs were stored, with the value those runs had.
-_OLD_DEFAULTS = {"hflip": False, "mask_weight": 1.0}
+_OLD_DEFAULTS = {"hflip": False, "vflip": False, "mask_weight": 1.0}
 
 POSITIVE_WEIGHT = 10.0  # weight of the quality map's positive pixels
 
@@ -147,6 +150,7 @@ def train_teacher(cfg: TrainConfig, progress: bool = True) -> Path:
         model.train()
         loader = make_loader(train, cfg.batch_size, seed=cfg.seed * 1000 + epoch)
         flips = np.random.default_rng([cfg.seed, epoch])
+        vflips = np.random.default_rng([cfg.seed, epoch, 1])
         t0, losses = time.time(), []
         bar = tqdm(loader, desc=f"epoch {epoch + 1}/{cfg.epochs}", disable=not progress)
         for k, batch in enumerate(bar):
@@ -155,8 +159,14 @@ def train_teacher(cfg: TrainConfig, progress: bool = True) -> Path:
             images, maps, masks = batch["images"], batch["maps"], batch["target_masks"]
             if cfg.hflip:
                 flip = flips.random(len(images)) < 0.5
-                images, maps = hflip_batch(images, maps, batch["image_index"], flip, train.crop)
-                masks = hflip_masks(masks, batch["image_index"], flip)
+                images, maps = mirror_batch(images, maps, batch["image_index"], flip, train.crop)
+                masks = mirror_masks(masks, batch["image_index"], flip)
+            if cfg.vflip:
+                flip = vflips.random(len(images)) < 0.5
+                images, maps = mirror_batch(
+                    images, maps, batch["image_index"], flip, train.crop, vertical=True
+                )
+                masks = mirror_masks(masks, batch["image_index"], flip, vertical=True)
             tokens, mask = model.text_tokens(batch["instructions"])
             out_ = model(images, tokens, mask, image_index=batch["image_index"])
             loss = map_loss(out_["maps"], maps)
