@@ -4,7 +4,8 @@ Mirror images: left to right (``--hflip``) and, opt-in, top to bottom (``--vflip
 the four flips and half-turns of the crop, as GR-ConvNet-style pipelines rotate their images).
 The commands name objects and parts, never sides, so a mirrored scene names the same grasps. A
 top-to-bottom mirror also shows the table as if seen from the other side, which no camera of
-the benchmark does: it is offered as an augmentation of the 2-D detector, not as a valid view.
+the benchmark does: it is offered as an augmentation of the 2-D detector, not as a valid view
+(it lowered the teacher's test H: README, "Tried: mirroring top to bottom as well").
 Colour is left alone (it tells categories apart).
 """
 
@@ -12,10 +13,6 @@ from __future__ import annotations
 
 import numpy as np
 import torch
-
-
-def _dim(vertical: bool) -> int:
-    return -2 if vertical else -1
 
 
 def mirror_batch(
@@ -92,5 +89,5 @@ def mirror_masks(
     ``vertical``: top to bottom."""
     rows = torch.as_tensor(np.asarray(flip, bool))[image_index]
     masks = masks.clone()
-    masks[rows] = masks[rows].flip(_dim(vertical))
+    masks[rows] = masks[rows].flip(-2 if vertical else -1)
     return masks
