@@ -70,14 +70,21 @@ def test_mirror_flips_images_and_grasps_inside_the_crop():
     assert torch.equal(flipped_images[0, ..., inside], images[0, ..., inside].flip(-1))
     assert torch.equal(flipped_images[0, ..., : crop[1]], images[0, ..., : crop[1]])
     assert torch.equal(flipped_images[1], images[1]) and torch.equal(flipped_maps[1], maps[1])
-    # The mirrored maps decode to the mirrored rectangle: x -> 2 * 112 - x, angle -> -angle.
-    back = maps_to_rects(flipped_maps[0].numpy(), 0.5, height_ratio=0.5)[0]
-    back[:2] += (crop[1], crop[0])
-    mirrored = rects[0].copy()
-    mirrored[:, 0] = 2 * (crop[1] + crop[3] / 2) - mirrored[:, 0]
-    mirrored[:, 2] *= -1
-    assert np.hypot(*(back[:2] - mirrored[0, :2])) < 2.0 and grasp_success(back, mirrored)
-    assert not grasp_success(back, rects[0])  # not where it was
+
+    def assert_decodes_to_mirror(mirrored_maps, axis):
+        """The maps decode to rects[0] mirrored about the crop's centre along ``axis`` (0: x,
+        1: y), its angle negated, and not to rects[0] itself."""
+        back = maps_to_rects(mirrored_maps.numpy(), 0.5, height_ratio=0.5)[0]
+        back[:2] += (crop[1], crop[0])
+        mirrored = rects[0].copy()
+        centre = crop[1] + crop[3] / 2 if axis == 0 else crop[0] + crop[2] / 2
+        mirrored[:, axis] = 2 * centre - mirrored[:, axis]
+        mirrored[:, 2] *= -1
+        assert np.hypot(*(back[:2] - mirrored[0, :2])) < 2.0 and grasp_success(back, mirrored)
+        assert not grasp_success(back, rects[0])  # not where it was
+
+    # Left to right: x -> 2 * 112 - x, angle -> -angle.
+    assert_decodes_to_mirror(flipped_maps[0], axis=0)
     twice = mirror_batch(flipped_images, flipped_maps, torch.tensor([0, 1]), [True, False], crop)
     assert torch.equal(twice[0], images) and torch.equal(twice[1], maps)
     # Target masks follow their scene: the two samples of scene 0 mirror, scene 1's does not.
@@ -92,13 +99,7 @@ def test_mirror_flips_images_and_grasps_inside_the_crop():
     rows = slice(crop[0], crop[0] + crop[2])
     assert torch.equal(down_images[0, :, rows], images[0, :, rows].flip(-2))
     assert torch.equal(down_images[0, :, : crop[0]], images[0, :, : crop[0]])
-    back = maps_to_rects(down_maps[0].numpy(), 0.5, height_ratio=0.5)[0]
-    back[:2] += (crop[1], crop[0])
-    mirrored = rects[0].copy()
-    mirrored[:, 1] = 2 * (crop[0] + crop[2] / 2) - mirrored[:, 1]
-    mirrored[:, 2] *= -1
-    assert np.hypot(*(back[:2] - mirrored[0, :2])) < 2.0 and grasp_success(back, mirrored)
-    assert not grasp_success(back, rects[0])
+    assert_decodes_to_mirror(down_maps[0], axis=1)
     down = mirror_masks(masks, torch.tensor([0, 1, 0]), np.array([True, False]), vertical=True)
     assert torch.equal(down[0], masks[0].flip(-2)) and torch.equal(down[1], masks[1])
 
