@@ -113,9 +113,9 @@ def main() -> None:
     result = {"split": args.split, "gate_with": args.gate_with}
     for name in args.policy:
         model = load_teacher(name).eval()
-        ds = GraspDataset(
-            args.data or default_dataset_dir(), args.split, model.cfg.crop, model.cfg.map_scale
-        )
+        cfg = model.cfg
+        data = args.data or default_dataset_dir()
+        ds = GraspDataset(data, args.split, cfg.crop, cfg.map_scale, depth=cfg.depth)
         result[name] = breakdown(model, ds, args.by_category, gate)
     text = json.dumps(result, indent=1)
     print(text)

@@ -172,3 +172,10 @@ def test_dataset_and_loader_shapes(tiny):
     assert int(batch["image_index"].max()) < batch["images"].shape[0]
     test = GraspDataset(tiny, "test")
     assert {x["category_split"] for x in test.samples} <= {"seen", "unseen"}
+    # With depth, an image is RGB in [0, 1] and the rendered depth in metres.
+    rgbd = GraspDataset(tiny, "train", depth=True)[0]["image"]
+    assert rgbd.shape == (4, 224, 224) and rgbd.dtype == torch.float32
+    torch.testing.assert_close(rgbd[:3], item["image"].float() / 255.0)
+    with np.load(tiny / "train-0000.npz") as z:
+        depth_m = z["depth_mm"][s["scene"]] / 1000.0
+    np.testing.assert_allclose(rgbd[3].numpy(), depth_m, rtol=1e-6)

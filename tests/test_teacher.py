@@ -67,6 +67,39 @@ def test_mask_head_gates_the_quality_map():
     assert TeacherConfig.from_json({"widths": [4, 8, 8, 16]}).mask_head is False
 
 
+def test_depth_input_reads_the_relief_above_the_table():
+    """RGB-D teachers read a fourth channel, each row's depth minus its median; the wrong
+    number of channels, or uint8 RGB-D, is refused with a clear error."""
+    from s2g_bench.errors import ConfigError
+    from s2g_bench.models.teacher import DEPTH_SCALE, depth_relief
+
+    rows = torch.linspace(0.5, 1.5, 224)[:, None].expand(224, 224).clone()  # a tilted table
+    rows[100:110, 50:60] -= 0.04  # a box 4 cm tall
+    relief = depth_relief(rows[None, None])[0, 0]
+    assert relief[:100].abs().max() < 1e-6 and relief[120:].abs().max() < 1e-6
+    torch.testing.assert_close(relief[100:110, 50:60], torch.full((10, 10), -0.04 / DEPTH_SCALE))
+    model = Teacher(TeacherConfig(widths=(4, 8, 8, 16), depth=True)).eval()
+    assert model.encoder.stages[0][0].weight.shape[1] == 4
+    tokens, mask = model.text_tokens(["grasp the mug by its handle"])
+    rgbd = torch.cat([_images(1).float() / 255.0, rows[None, None]], dim=1)
+    assert model(rgbd, tokens, mask)["maps"].shape == (1, 4, 80, 112)
+    with pytest.raises(ConfigError, match="reads"):
+        model(_images(1), tokens, mask)
+    with pytest.raises(ConfigError, match="must be float"):
+        model((rgbd * 255).to(torch.uint8), tokens, mask)
+    with pytest.raises(ConfigError, match=r"\(RGB\)"):
+        Teacher(TeacherConfig(widths=(4, 8, 8, 16)))(rgbd, tokens, mask)
+    assert TeacherConfig.from_json({"widths": [4, 8, 8, 16]}).depth is False
+    # Neither the students nor the camera-noise model take depth (yet): both say so.
+    from s2g_bench.sim.camera_noise import noisy_images
+    from s2g_bench.student.model import Student
+
+    with pytest.raises(ConfigError, match="RGB-D teacher"):
+        Student(TeacherConfig(widths=(4, 8, 8, 16), depth=True))
+    with pytest.raises(ConfigError, match="no noise model"):
+        noisy_images(rgbd, "mild", [0])
+
+
 def test_checkpoint_round_trip_resume_and_corruption(tmp_path):
     torch.manual_seed(0)
     model = Teacher(TeacherConfig(widths=(4, 8, 8, 16)))
@@ -117,9 +150,10 @@ def test_shipped_teacher_golden_outputs(name):
     torch.testing.assert_close(out["cls"], golden[f"{name}.cls"], atol=1e-4, rtol=1e-4)
 
 
-@pytest.mark.parametrize("mask_head", [False, True])
-def test_training_resumes_where_it_stopped(tmp_path, mask_head):
-    """A run killed after its first epoch, rerun, ends with the uninterrupted run's weights."""
+@pytest.mark.parametrize("mask_head,depth", [(False, False), (True, True)])
+def test_training_resumes_where_it_stopped(tmp_path, mask_head, depth):
+    """A run killed after its first epoch, rerun, ends with the uninterrupted run's weights
+    (RGB, and RGB-D with the mask head)."""
     import shutil
 
     from safetensors.torch import load_file
@@ -133,7 +167,7 @@ def test_training_resumes_where_it_stopped(tmp_path, mask_head):
         DataConfig(samples={"train": 6, "val": 2, "test": 2}, samples_per_shard=6),
         progress=False,
     )
-    small = TeacherConfig(widths=(4, 8, 8, 16), mask_head=mask_head)
+    small = TeacherConfig(widths=(4, 8, 8, 16), mask_head=mask_head, depth=depth)
 
     def cfg(out):
         return TrainConfig(
@@ -164,7 +198,7 @@ def test_training_resumes_where_it_stopped(tmp_path, mask_head):
 
     from s2g_bench.errors import ConfigError
 
-    flipped = TeacherConfig(widths=(4, 8, 8, 16), mask_head=not mask_head)
+    flipped = TeacherConfig(widths=(4, 8, 8, 16), mask_head=not mask_head, depth=depth)
     other = dataclasses.replace(cfg(tmp_path / "b"), model=flipped)
     with pytest.raises(ConfigError, match="another config"):
         train_teacher(other, progress=False)

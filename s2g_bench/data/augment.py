@@ -27,7 +27,7 @@ def mirror_batch(
     """Mirrors the chosen scenes of a batch left to right, inside the crop the network sees.
 
     Args:
-        images: (S, 3, H, W) the batch's scene images.
+        images: (S, C, H, W) the batch's scene images (RGB, or RGB-D).
         maps: (B, 4, h, w) training maps over the crop (quality, cos 2theta, sin 2theta,
             width), each of the scene ``image_index[b]``.
         image_index: (B,) long, the scene of each sample.
@@ -54,7 +54,7 @@ def mirror_images(
     *,
     vertical: bool = False,
 ) -> torch.Tensor:
-    """Mirrors the scenes ``flip`` (S,) chooses of ``images`` (S, 3, H, W) left to right inside
+    """Mirrors the scenes ``flip`` (S,) chooses of ``images`` (S, C, H, W) left to right inside
     ``crop``'s columns (``vertical``: top to bottom inside its rows), a new tensor (the pixels
     outside the crop stay)."""
     flip_t = torch.as_tensor(np.asarray(flip, bool))

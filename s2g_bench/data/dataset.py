@@ -45,6 +45,8 @@ class GraspDataset(torch.utils.data.Dataset):
         crop: ``(top, left, height, width)`` the maps cover, image pixels.
         map_scale: Map pixels per image pixel.
         limit: Keep only the first ``limit`` samples (None: all).
+        depth: Also load depth: each item's ``image`` is then (4, H, W) float32, RGB in
+            [0, 1] and depth in metres (what a teacher with ``depth`` reads).
     """
 
     def __init__(
@@ -54,13 +56,14 @@ class GraspDataset(torch.utils.data.Dataset):
         crop: tuple[int, int, int, int] = (40, 0, 160, 224),
         map_scale: float = 0.5,
         limit: int | None = None,
+        depth: bool = False,
     ) -> None:
         if split not in SPLITS:
             raise ConfigError(f"split must be one of {SPLITS}, got {split!r}")
         self.root, self.split = Path(root), split
         self.crop, self.map_scale = tuple(crop), map_scale
         self.config = load_data_config(root)
-        rgb, masks, self.samples, self.scene_seeds = [], [], [], []
+        rgb, masks, depths, self.samples, self.scene_seeds = [], [], [], [], []
         self.object_rects: list[list[np.ndarray]] = []  # [scene][object] -> (K, 5)
         self.object_parts: list[list[list[str]]] = []
         self.scene_objects: list[list[str]] = []
@@ -72,6 +75,8 @@ class GraspDataset(torch.utils.data.Dataset):
                 base = len(self.scene_seeds)
                 rgb.append(z["rgb"])
                 masks.append(z["mask"])
+                if depth:
+                    depths.append(z["depth_mm"])
                 self.scene_seeds += z["scene_seed"].tolist()
                 rects, rs, ro = z["rects"], z["rect_scene"], z["rect_object"]
             for s, objects in enumerate(meta["scene_objects"]):
@@ -86,6 +91,9 @@ class GraspDataset(torch.utils.data.Dataset):
             self.samples = self.samples[:limit]
         self.rgb = np.concatenate(rgb) if rgb else np.zeros((0, 224, 224, 3), np.uint8)
         self.masks = np.concatenate(masks) if masks else np.zeros((0, 224, 224), np.int8)
+        self.depth_mm: np.ndarray | None = None  # (S, H, W) uint16 millimetres with ``depth``
+        if depth:
+            self.depth_mm = np.concatenate(depths) if depths else np.zeros((0, 224, 224), np.uint16)
 
     def __len__(self) -> int:
         return len(self.samples)
@@ -125,13 +133,22 @@ class GraspDataset(torch.utils.data.Dataset):
         size = (round(w * self.map_scale), round(h * self.map_scale))
         return cv2.resize(mask.astype(np.uint8), size, interpolation=cv2.INTER_NEAREST) > 0
 
+    def image(self, scene: int) -> torch.Tensor:
+        """(3, H, W) uint8 RGB of ``scene``, or with ``depth`` (4, H, W) float32: RGB in [0, 1]
+        and depth in metres."""
+        rgb = torch.from_numpy(self.rgb[scene]).permute(2, 0, 1)
+        if self.depth_mm is None:
+            return rgb
+        depth = torch.from_numpy(self.depth_mm[scene].astype(np.float32) / 1000.0)
+        return torch.cat([rgb.float() / 255.0, depth[None]])
+
     def __getitem__(self, i: int) -> dict[str, Any]:
         s = self.samples[i]
         return {
             "index": i,
             "scene": s["scene"],
             "scene_seed": self.scene_seeds[s["scene"]],
-            "image": torch.from_numpy(self.rgb[s["scene"]]).permute(2, 0, 1),  # (3, H, W) uint8
+            "image": self.image(s["scene"]),
             "instruction": s["instruction"],
             "maps": torch.from_numpy(self.maps(i)),
             "target_mask": torch.from_numpy(self.target_mask(i)),
@@ -146,7 +163,7 @@ def collate(items: list[dict[str, Any]]) -> dict[str, Any]:
     first = {it["scene"]: it["image"] for it in reversed(items)}
     seeds = {it["scene"]: it["scene_seed"] for it in items}
     return {
-        "images": torch.stack([first[s] for s in scenes]),  # (S, 3, H, W) uint8
+        "images": torch.stack([first[s] for s in scenes]),  # (S, 3, H, W) uint8 (or RGB-D)
         "scene_seeds": [seeds[s] for s in scenes],  # (S,) the images' scene seeds
         "image_index": torch.tensor([where[it["scene"]] for it in items]),  # (B,)
         "instructions": [it["instruction"] for it in items],

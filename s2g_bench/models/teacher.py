@@ -18,6 +18,12 @@ by it, ``quality * sigmoid(mask)``, so the top grasp stays on the object the wor
 The no-language ablation (``use_language=False``) is the same network fed the tokens of the
 empty text, so its grasps cannot depend on the words.
 
+With ``depth`` (opt-in; LGD reads RGB alone) the network also reads the head camera's depth as a
+fourth channel, as GR-ConvNet reads RGB-D: each row's depth minus that row's median (the table,
+since objects cover a few percent of a row), so the channel holds the objects' relief whatever
+the camera's tilt (:func:`depth_relief`). No camera-noise model covers depth, so these teachers
+are scored on clean images.
+
 Typical use::
 
     model = Teacher(TeacherConfig())
@@ -56,6 +62,8 @@ class TeacherConfig:
         height_ratio: Jaw height of a predicted rectangle as a share of its opening.
         decoder_film: Also inject the [CLS] (FiLM) after each decoder stage.
         mask_head: Predict the named object's mask and gate the quality map with it.
+        depth: Read depth too: images are (B, 4, 224, 224) float, RGB in [0, 1] and depth in
+            metres (:func:`depth_relief`).
     """
 
     widths: tuple[int, ...] = (16, 32, 64, 128)
@@ -66,6 +74,7 @@ class TeacherConfig:
     height_ratio: float = 0.5
     decoder_film: bool = True
     mask_head: bool = False
+    depth: bool = False
 
     def __post_init__(self) -> None:
         if len(self.widths) != 4 or min(self.widths) < 4:
@@ -78,7 +87,7 @@ class TeacherConfig:
 
     @classmethod
     def from_json(cls, d: dict) -> TeacherConfig:
-        d = {"decoder_film": False, "mask_head": False, **d}  # cards from before these fields
+        d = {"decoder_film": False, "mask_head": False, "depth": False, **d}  # older cards
         return cls(**{k: tuple(v) if isinstance(v, list) else v for k, v in d.items()})
 
     @property
@@ -94,7 +103,7 @@ class Teacher(nn.Module):
         super().__init__()
         self.cfg = cfg = cfg or TeacherConfig()
         c = cfg.widths[-1]
-        self.encoder = Encoder(3, cfg.widths)
+        self.encoder = Encoder(self.in_channels, cfg.widths)
         self.fusion = Fusion(c, TOKEN_DIM, cfg.fusion_heads, cfg.fusion_layers)
         self.film = nn.Linear(TOKEN_DIM, 2 * c)
         nn.init.zeros_(self.film.weight)
@@ -109,10 +118,26 @@ class Teacher(nn.Module):
         self.head = GraspHead(cfg.widths[1], 5 if cfg.mask_head else 4)
 
     # --- pieces -------------------------------------------------------------------------------
+    @property
+    def in_channels(self) -> int:
+        """Channels of the images the network reads: 3 (RGB), 4 with ``depth``."""
+        return 4 if self.cfg.depth else 3
+
     def preprocess(self, images: torch.Tensor) -> torch.Tensor:
-        """(B, 3, 224, 224) uint8 or [0, 1] float -> cropped, centred float (B, 3, h, w)."""
+        """(B, 3, 224, 224) uint8 or [0, 1] float -> cropped, centred float (B, 3, h, w); with
+        ``depth``, (B, 4, 224, 224) float (depth in metres) -> (B, 4, h, w), the relief last."""
+        if images.ndim != 4 or images.shape[1] != self.in_channels:
+            raise ConfigError(
+                f"this teacher reads (B, {self.in_channels}, H, W) images"
+                + (" (RGB and depth in metres)" if self.cfg.depth else " (RGB)")
+                + f", got {tuple(images.shape)}"
+            )
         top, left, h, w = self.cfg.crop
         x = images[..., top : top + h, left : left + w]
+        if self.cfg.depth:
+            if x.dtype == torch.uint8:
+                raise ConfigError("RGB-D images must be float: RGB in [0, 1], depth in metres")
+            return torch.cat([x[:, :3].float() - 0.5, depth_relief(x[:, 3:].float())], dim=1)
         x = x.float() / 255.0 if x.dtype == torch.uint8 else x.float()
         return x - 0.5
 
@@ -206,6 +231,16 @@ class Teacher(nn.Module):
         tokens, mask = self.text_tokens(texts)
         maps = self(images, tokens, mask)["maps"]
         return maps_to_image_rects(maps.cpu().numpy(), self.cfg)
+
+
+DEPTH_SCALE = 0.05  # metres of relief per unit of the depth channel (objects stand 1-15 cm)
+
+
+def depth_relief(depth: torch.Tensor) -> torch.Tensor:
+    """(B, 1, h, w) depth, metres -> each row minus its median, in ``DEPTH_SCALE`` units,
+    clipped to [-4, 4]: negative where something stands above the table."""
+    table = depth.median(dim=-1, keepdim=True).values
+    return ((depth - table) / DEPTH_SCALE).clamp(-4.0, 4.0)
 
 
 def _film(linear: nn.Linear, x: torch.Tensor, cls: torch.Tensor) -> torch.Tensor:

@@ -97,6 +97,11 @@ def noisy_images(
     noise = resolve_camera_noise(spec)
     if noise is None:
         return images
+    if images.ndim != 4 or images.shape[1] != 3 or images.dtype != torch.uint8:
+        raise ConfigError(
+            f"camera noise applies to (S, 3, H, W) uint8 RGB, got {tuple(images.shape)} "
+            f"{images.dtype} (RGB-D inputs have no noise model)"
+        )
     out = []
     for img, seed in zip(images.permute(0, 2, 3, 1).numpy(), seeds, strict=True):
         out.append(torch.from_numpy(noise.apply(img, noise_rng(seed, rerun))))

@@ -132,6 +132,8 @@ class Student(Teacher):
     """See the module docstring. Build it with :meth:`from_teacher` (or load a shipped one)."""
 
     def __init__(self, teacher_cfg: TeacherConfig, cfg: StudentConfig | None = None) -> None:
+        if teacher_cfg.depth:
+            raise ConfigError("students of an RGB-D teacher (depth=True) are not supported")
         super().__init__(teacher_cfg)
         self.student_cfg = cfg = cfg or StudentConfig()
         if cfg.use_dwt:

@@ -21,6 +21,7 @@ def _cmd_train(args: argparse.Namespace) -> int:
         use_language=not args.no_language,
         decoder_film=not args.no_language,
         mask_head=args.mask_head,
+        depth=args.depth,
     )
     cfg = TrainConfig(
         data=str(args.data),
@@ -69,7 +70,9 @@ def _cmd_eval(args: argparse.Namespace) -> int:
 
     torch.set_num_threads(args.threads)
     model = load_teacher(args.policy)
-    ds = GraspDataset(args.data, args.split, model.cfg.crop, model.cfg.map_scale)
+    ds = GraspDataset(
+        args.data, args.split, model.cfg.crop, model.cfg.map_scale, depth=model.cfg.depth
+    )
     result = evaluate_model(model, ds, progress=not args.quiet)
     print(json.dumps(result["aggregated"]))
     noisy = {}
@@ -115,6 +118,9 @@ def add_subcommands(sub: argparse._SubParsersAction) -> None:
         "--mask-head",
         action="store_true",
         help="also predict the named object's mask (auxiliary loss) and gate the quality map",
+    )
+    p.add_argument(
+        "--depth", action="store_true", help="also read the camera's depth (RGB-D input)"
     )
     p.add_argument("--mask-weight", type=float, default=1.0, help="weight of the mask loss")
     p.add_argument("--export", default=None, help="write the final weights and card here")

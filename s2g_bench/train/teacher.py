@@ -141,8 +141,9 @@ def train_teacher(cfg: TrainConfig, progress: bool = True) -> Path:
             raise ConfigError(f"{out} holds a run with another config; pick a new --out")
         record = load_checkpoint(last, model, optimizer)
         start, history = record["epoch"] + 1, record["history"]
-    train = GraspDataset(cfg.data, "train", cfg.model.crop, cfg.model.map_scale, cfg.train_limit)
-    val = GraspDataset(cfg.data, "val", cfg.model.crop, cfg.model.map_scale, cfg.val_limit)
+    m = cfg.model
+    train = GraspDataset(cfg.data, "train", m.crop, m.map_scale, cfg.train_limit, m.depth)
+    val = GraspDataset(cfg.data, "val", m.crop, m.map_scale, cfg.val_limit, m.depth)
     model.text_tokens(sorted({s["instruction"] for s in train.samples + val.samples}))  # warm cache
     steps_per_epoch = len(list(make_loader(train, cfg.batch_size, 0).batch_sampler))
     total = steps_per_epoch * cfg.epochs
