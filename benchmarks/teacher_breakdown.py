@@ -18,6 +18,11 @@ the per-category rows.
 teacher's target-mask logits for the same text: with ``--policy teacher-nolang --gate-with
 teacher`` it scores maps the words never touched, placed by the teacher's selection (what a
 language-free grasp path gated by a language-driven mask could reach with this selection).
+
+``--average`` scores the mean of the ``--policy`` teachers' maps as one teacher's (each fed the
+input it reads, RGB or RGB-D, and the same text): an exploratory check, since no policy uses an
+average and the students distil one teacher's [CLS]. A teacher is a policy name or folder, or a
+training checkpoint's JSON (``.cache/runs/RUN/ckpt-019.json``).
 """
 
 from __future__ import annotations
@@ -25,6 +30,7 @@ from __future__ import annotations
 import argparse
 import json
 from collections import defaultdict
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -91,6 +97,31 @@ def breakdown(model, ds: GraspDataset, by_category: bool = False, gate=None) -> 
     return result
 
 
+class MapAverage:
+    """The mean of ``teachers``' maps, called like one :class:`Teacher` on RGB-D dataset images
+    (each RGB teacher gets the RGB channels back as uint8) or on RGB ones."""
+
+    def __init__(self, teachers: list) -> None:
+        key = [(t.cfg.crop, t.cfg.height_ratio, t.cfg.use_language) for t in teachers]
+        if len(set(key)) > 1:
+            raise SystemExit("--average: the teachers must share crop, jaw height and language")
+        self.teachers = teachers
+        # The first one's config, reading RGB-D when any of them does.
+        self.cfg = replace(teachers[0].cfg, depth=any(t.cfg.depth for t in teachers))
+
+    def text_tokens(self, texts: list[str]) -> tuple[torch.Tensor, torch.Tensor]:
+        return self.teachers[0].text_tokens(texts)
+
+    def __call__(self, images, tokens, mask, image_index=None) -> dict[str, torch.Tensor]:
+        maps = []
+        for t in self.teachers:
+            x = images
+            if not t.cfg.depth and images.shape[1] == 4:
+                x = (images[:, :3] * 255.0).round().to(torch.uint8)  # exactly the stored RGB
+            maps.append(t(x, tokens, mask, image_index=image_index)["maps"])
+        return {"maps": torch.stack(maps).mean(0)}
+
+
 def _rate(rows: list[dict], key: str) -> float | None:
     """The share of ``rows`` whose ``key`` is true (None for no rows)."""
     return float(np.mean([r[key] for r in rows])) if rows else None
@@ -104,6 +135,7 @@ def main() -> None:
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--by-category", action="store_true", help="add per-category rows")
     ap.add_argument("--gate-with", default=None, help="a teacher whose target mask gates each")
+    ap.add_argument("--average", action="store_true", help="score the mean of their maps")
     ap.add_argument("--out", default=None, help="also write the JSON here")
     args = ap.parse_args()
     torch.set_num_threads(args.threads)
@@ -111,8 +143,10 @@ def main() -> None:
     if gate is not None and not gate.cfg.mask_head:
         raise SystemExit(f"--gate-with {args.gate_with}: that teacher has no mask head")
     result = {"split": args.split, "gate_with": args.gate_with}
-    for name in args.policy:
-        model = load_teacher(name).eval()
+    models = {name: load_teacher(name) for name in args.policy}
+    if args.average:
+        models = {"average": MapAverage(list(models.values()))}
+    for name, model in models.items():
         cfg = model.cfg
         data = args.data or default_dataset_dir()
         ds = GraspDataset(data, args.split, cfg.crop, cfg.map_scale, depth=cfg.depth)

@@ -193,6 +193,16 @@ def test_training_resumes_where_it_stopped(tmp_path, mask_head, depth):
     for key in a:
         if key.startswith("model."):
             torch.testing.assert_close(a[key], b[key])
+    # A checkpoint's JSON loads as a teacher (to score runs that were not exported).
+    from s2g_bench.train.policy import load_teacher
+
+    loaded = load_teacher(full)
+    assert loaded.cfg == small and not loaded.training
+    for key, value in loaded.state_dict().items():
+        torch.testing.assert_close(value, a[f"model.{key}"])
+    (tmp_path / "bad.json").write_text("{}")
+    with pytest.raises(CheckpointError, match="not a teacher checkpoint"):
+        load_teacher(tmp_path / "bad.json")
     # Another architecture in the same folder is refused by its config, before any weights load.
     import dataclasses
 

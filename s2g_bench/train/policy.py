@@ -15,7 +15,7 @@ from s2g_bench.data.shards import write_json
 from s2g_bench.errors import CheckpointError
 from s2g_bench.models.teacher import Teacher, TeacherConfig
 from s2g_bench.paths import policies_dir
-from s2g_bench.train.checkpoint import load_tensors, save_weights
+from s2g_bench.train.checkpoint import load_checkpoint, load_tensors, save_weights
 
 
 def policy_path(name_or_path: str | Path) -> Path:
@@ -25,11 +25,21 @@ def policy_path(name_or_path: str | Path) -> Path:
 
 
 def load_teacher(name_or_path: str | Path) -> Teacher:
-    """The teacher stored in a policy folder, in eval mode.
+    """The teacher stored in a policy folder, or in a training checkpoint's JSON
+    (``RUN/ckpt-NNN.json``, to score a run that was not exported), in eval mode.
 
     Raises:
-        CheckpointError: the card or weights are missing or corrupt.
+        CheckpointError: the card, checkpoint or weights are missing or corrupt.
     """
+    if str(name_or_path).endswith(".json"):
+        path = Path(name_or_path)
+        try:
+            model_cfg = json.loads(path.read_text())["train_config"]["model"]
+        except (OSError, json.JSONDecodeError, KeyError) as exc:
+            raise CheckpointError(f"{path}: not a teacher checkpoint ({exc})") from exc
+        model = Teacher(TeacherConfig.from_json(model_cfg))
+        load_checkpoint(path, model)
+        return model.eval()
     folder = policy_path(name_or_path)
     try:
         card = json.loads((folder / "card.json").read_text())
