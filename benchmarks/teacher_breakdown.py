@@ -23,6 +23,9 @@ language-free grasp path gated by a language-driven mask could reach with this s
 input it reads, RGB or RGB-D, and the same text): an exploratory check, since no policy uses an
 average and the students distil one teacher's [CLS]. A teacher is a policy name or folder, or a
 training checkpoint's JSON (``.cache/runs/RUN/ckpt-019.json``).
+
+``--each-path`` also scores each image path of a two-stream teacher alone (its own maps, with
+the shared [CLS]), as ``NAME/rgbd`` and ``NAME/rgb``.
 """
 
 from __future__ import annotations
@@ -122,6 +125,21 @@ class MapAverage:
         return {"maps": torch.stack(maps).mean(0)}
 
 
+class OnePath:
+    """One image path of a two-stream teacher, called like a :class:`Teacher`: its own maps
+    (path 0 reads RGB-D, path 1 RGB), with the [CLS] the fusion makes of both."""
+
+    def __init__(self, teacher, path: int) -> None:
+        self.teacher, self.path, self.cfg = teacher, path, teacher.cfg
+
+    def text_tokens(self, texts: list[str]) -> tuple[torch.Tensor, torch.Tensor]:
+        return self.teacher.text_tokens(texts)
+
+    def __call__(self, images, tokens, mask, image_index=None) -> dict[str, torch.Tensor]:
+        out = self.teacher(images, tokens, mask, image_index=image_index)
+        return {"maps": out["path_maps"][self.path]}
+
+
 def _rate(rows: list[dict], key: str) -> float | None:
     """The share of ``rows`` whose ``key`` is true (None for no rows)."""
     return float(np.mean([r[key] for r in rows])) if rows else None
@@ -136,6 +154,7 @@ def main() -> None:
     ap.add_argument("--by-category", action="store_true", help="add per-category rows")
     ap.add_argument("--gate-with", default=None, help="a teacher whose target mask gates each")
     ap.add_argument("--average", action="store_true", help="score the mean of their maps")
+    ap.add_argument("--each-path", action="store_true", help="also each path of two-stream ones")
     ap.add_argument("--out", default=None, help="also write the JSON here")
     args = ap.parse_args()
     torch.set_num_threads(args.threads)
@@ -146,6 +165,10 @@ def main() -> None:
     models = {name: load_teacher(name) for name in args.policy}
     if args.average:
         models = {"average": MapAverage(list(models.values()))}
+    if args.each_path:
+        for name, model in list(models.items()):
+            if getattr(model.cfg, "two_stream", False):
+                models[f"{name}/rgbd"], models[f"{name}/rgb"] = OnePath(model, 0), OnePath(model, 1)
     for name, model in models.items():
         cfg = model.cfg
         data = args.data or default_dataset_dir()

@@ -100,6 +100,55 @@ def test_depth_input_reads_the_relief_above_the_table():
         noisy_images(rgbd, "mild", [0])
 
 
+def test_two_stream_teacher_averages_an_rgb_and_an_rgbd_path():
+    """``two_stream``: one [CLS] over both bottlenecks, each path its own maps (the RGB one blind
+    to depth), the teacher's maps their mean, and the loss the mean of the paths' losses."""
+    from s2g_bench.errors import ConfigError
+    from s2g_bench.train.teacher import teacher_loss
+
+    with pytest.raises(ConfigError, match="needs depth"):
+        TeacherConfig(two_stream=True)
+    assert TeacherConfig.from_json({"widths": [4, 8, 8, 16], "depth": True}).two_stream is False
+    torch.manual_seed(0)
+    cfg = TeacherConfig(widths=(4, 8, 8, 16), mask_head=True, depth=True, two_stream=True)
+    model = Teacher(cfg)
+    assert model.fusion.image_proj.in_features == 2 * 16  # both bottlenecks' channels
+    assert model.rgb_path.encoder.stages[0][0].weight.shape[1] == 3
+    tokens, mask = model.text_tokens(["grasp the mug by its handle", "pick up the banana"])
+    depth = torch.linspace(0.5, 1.5, 224)[:, None].expand(1, 1, 224, 224).clone()
+    rgbd = torch.cat([_images(1).float() / 255.0, depth], dim=1)
+    out = model(rgbd, tokens, mask, image_index=torch.tensor([0, 0]))
+    assert len(out["path_maps"]) == len(out["path_masks"]) == 2
+    torch.testing.assert_close(out["maps"], (out["path_maps"][0] + out["path_maps"][1]) / 2)
+    torch.testing.assert_close(out["mask"], (out["path_masks"][0] + out["path_masks"][1]) / 2)
+    target = torch.zeros(2, 4, 80, 112)
+    target[:, 0, 30:40, 50:60] = 1.0
+    obj = target[:, 0] > 0
+    loss = teacher_loss(out, target, obj, 0.5)
+    per_path = [
+        map_loss(m, target) + 0.5 * mask_loss(k, obj, target)
+        for m, k in zip(out["path_maps"], out["path_masks"], strict=True)
+    ]
+    torch.testing.assert_close(loss, (per_path[0] + per_path[1]) / 2)
+    loss.backward()
+    for weight in (model.encoder.stages[0][0].weight, model.rgb_path.encoder.stages[0][0].weight):
+        assert weight.grad is not None and weight.grad.abs().sum() > 0
+    assert model.fusion.image_proj.weight.grad is not None  # zero at first: FiLMs start at 1
+    # With the [CLS] fixed, new depth moves the RGB-D path's maps and not the RGB path's.
+    model.eval()
+    with torch.no_grad():
+        cls = model(rgbd, tokens[:1], mask[:1])["cls"]
+        bumped = rgbd.clone()
+        bumped[:, 3, 100:140, 80:120] -= 0.05
+        a, b = model(rgbd, cls=cls), model(bumped, cls=cls)
+    torch.testing.assert_close(a["path_maps"][1], b["path_maps"][1])
+    assert (a["path_maps"][0] - b["path_maps"][0]).abs().max() > 1e-4
+    with pytest.raises(ConfigError, match="RGB-D teacher"):
+        from s2g_bench.student.model import Student
+
+        Student(cfg)
+
+
 def test_checkpoint_round_trip_resume_and_corruption(tmp_path):
     torch.manual_seed(0)
     model = Teacher(TeacherConfig(widths=(4, 8, 8, 16)))
@@ -150,10 +199,10 @@ def test_shipped_teacher_golden_outputs(name):
     torch.testing.assert_close(out["cls"], golden[f"{name}.cls"], atol=1e-4, rtol=1e-4)
 
 
-@pytest.mark.parametrize("mask_head,depth", [(False, False), (True, True)])
-def test_training_resumes_where_it_stopped(tmp_path, mask_head, depth):
+@pytest.mark.parametrize("mask_head,two_stream", [(False, False), (True, True)])
+def test_training_resumes_where_it_stopped(tmp_path, mask_head, two_stream):
     """A run killed after its first epoch, rerun, ends with the uninterrupted run's weights
-    (RGB, and RGB-D with the mask head)."""
+    (RGB, and the two-stream RGB + RGB-D teacher with the mask head)."""
     import shutil
 
     from safetensors.torch import load_file
@@ -167,7 +216,9 @@ def test_training_resumes_where_it_stopped(tmp_path, mask_head, depth):
         DataConfig(samples={"train": 6, "val": 2, "test": 2}, samples_per_shard=6),
         progress=False,
     )
-    small = TeacherConfig(widths=(4, 8, 8, 16), mask_head=mask_head, depth=depth)
+    small = TeacherConfig(
+        widths=(4, 8, 8, 16), mask_head=mask_head, depth=two_stream, two_stream=two_stream
+    )
 
     def cfg(out):
         return TrainConfig(
@@ -208,7 +259,7 @@ def test_training_resumes_where_it_stopped(tmp_path, mask_head, depth):
 
     from s2g_bench.errors import ConfigError
 
-    flipped = TeacherConfig(widths=(4, 8, 8, 16), mask_head=not mask_head, depth=depth)
+    flipped = dataclasses.replace(small, mask_head=not mask_head)
     other = dataclasses.replace(cfg(tmp_path / "b"), model=flipped)
     with pytest.raises(ConfigError, match="another config"):
         train_teacher(other, progress=False)

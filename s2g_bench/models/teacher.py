@@ -24,6 +24,13 @@ since objects cover a few percent of a row), so the channel holds the objects' r
 the camera's tilt (:func:`depth_relief`). No camera-noise model covers depth, so these teachers
 are scored on clean images.
 
+With ``two_stream`` (opt-in; needs ``depth``) a second image path reads the RGB channels alone:
+one fusion attends to both paths' bottleneck tokens (their channels side by side) and gives the
+one [CLS], which each path injects into its own decoder; each path has its own grasp head,
+trained on its own maps (``"path_maps"``), and the teacher's maps are their mean. Averaging the
+maps of a separately trained RGB and RGB-D teacher lifted test H (README); this is that pair as
+one network with one [CLS] for the students to distil.
+
 Typical use::
 
     model = Teacher(TeacherConfig())
@@ -64,6 +71,8 @@ class TeacherConfig:
         mask_head: Predict the named object's mask and gate the quality map with it.
         depth: Read depth too: images are (B, 4, 224, 224) float, RGB in [0, 1] and depth in
             metres (:func:`depth_relief`).
+        two_stream: Add an RGB-only image path beside the RGB-D one, sharing the fusion and
+            [CLS]; the maps are the two paths' mean. Needs ``depth``.
     """
 
     widths: tuple[int, ...] = (16, 32, 64, 128)
@@ -75,8 +84,11 @@ class TeacherConfig:
     decoder_film: bool = True
     mask_head: bool = False
     depth: bool = False
+    two_stream: bool = False
 
     def __post_init__(self) -> None:
+        if self.two_stream and not self.depth:
+            raise ConfigError("two_stream adds an RGB path beside an RGB-D one: it needs depth")
         if len(self.widths) != 4 or min(self.widths) < 4:
             raise ConfigError(f"widths must be 4 stage widths >= 4, got {self.widths}")
         if self.crop[2] % 16 or self.crop[3] % 16:
@@ -87,7 +99,8 @@ class TeacherConfig:
 
     @classmethod
     def from_json(cls, d: dict) -> TeacherConfig:
-        d = {"decoder_film": False, "mask_head": False, "depth": False, **d}  # older cards
+        old = {"decoder_film": False, "mask_head": False, "depth": False, "two_stream": False}
+        d = {**old, **d}  # older cards
         return cls(**{k: tuple(v) if isinstance(v, list) else v for k, v in d.items()})
 
     @property
@@ -102,20 +115,13 @@ class Teacher(nn.Module):
     def __init__(self, cfg: TeacherConfig | None = None) -> None:
         super().__init__()
         self.cfg = cfg = cfg or TeacherConfig()
-        c = cfg.widths[-1]
+        # Creation order fixes the initial weights: kept as the single-path teacher had it.
         self.encoder = Encoder(self.in_channels, cfg.widths)
-        self.fusion = Fusion(c, TOKEN_DIM, cfg.fusion_heads, cfg.fusion_layers)
-        self.film = nn.Linear(TOKEN_DIM, 2 * c)
-        nn.init.zeros_(self.film.weight)
-        nn.init.zeros_(self.film.bias)
-        self.inject = conv_bn(c, c)
-        self.decoder = Decoder(cfg.widths)
-        stage_widths = cfg.widths[1:-1][::-1] if cfg.decoder_film else ()
-        self.decoder_film = nn.ModuleList(nn.Linear(TOKEN_DIM, 2 * w) for w in stage_widths)
-        for film in self.decoder_film:
-            nn.init.zeros_(film.weight)
-            nn.init.zeros_(film.bias)
-        self.head = GraspHead(cfg.widths[1], 5 if cfg.mask_head else 4)
+        paths = 2 if cfg.two_stream else 1
+        self.fusion = Fusion(paths * cfg.widths[-1], TOKEN_DIM, cfg.fusion_heads, cfg.fusion_layers)
+        self.film, self.inject, self.decoder, self.decoder_film, self.head = _decoding(cfg)
+        if cfg.two_stream:
+            self.rgb_path = ImagePath(cfg, 3)
 
     # --- pieces -------------------------------------------------------------------------------
     @property
@@ -148,15 +154,28 @@ class Teacher(nn.Module):
         texts = list(texts) if self.cfg.use_language else [""] * len(texts)
         return shared_text_encoder().tokens(texts)
 
+    @property
+    def paths(self) -> list[nn.Module]:
+        """The image paths: this module's own, and with ``two_stream`` the RGB one."""
+        return [self, self.rgb_path] if self.cfg.two_stream else [self]
+
     def encode_image(self, images: torch.Tensor) -> list[torch.Tensor]:
-        """Encoder features [H/2, H/4, H/8, H/16] of the preprocessed crop."""
-        return self.encoder(self.preprocess(images))
+        """Encoder features [H/2, H/4, H/8, H/16] of the preprocessed crop; with
+        ``two_stream``, the RGB-D path's four then the RGB path's four."""
+        x = self.preprocess(images)
+        feats = self.encoder(x)
+        if self.cfg.two_stream:
+            feats = feats + self.rgb_path.encoder(x[:, :3])
+        return feats
 
     def encode_cls(
         self, feats: list[torch.Tensor], tokens: torch.Tensor, mask: torch.Tensor
     ) -> torch.Tensor:
-        """Fused [CLS] (B, 384) of a token sequence (B, T, 384) with mask (B, T) and the image."""
-        return self.fusion(tokens, mask, feats[-1])
+        """Fused [CLS] (B, 384) of a token sequence (B, T, 384) with mask (B, T) and the image
+        (every path's bottleneck, channels side by side)."""
+        bottlenecks = feats[3::4]
+        image = bottlenecks[0] if len(bottlenecks) == 1 else torch.cat(bottlenecks, dim=1)
+        return self.fusion(tokens, mask, image)
 
     @torch.no_grad()
     def encode_text(self, images: torch.Tensor, texts: Sequence[str]) -> torch.Tensor:
@@ -177,16 +196,17 @@ class Teacher(nn.Module):
         self, feats: list[torch.Tensor], cls: torch.Tensor
     ) -> tuple[torch.Tensor, torch.Tensor | None]:
         """:meth:`decode`'s maps and the target-mask logits (B, h/2, w/2) (None without
-        ``mask_head``)."""
-        bottleneck = self.inject(_film(self.film, feats[-1], cls))
-        films = [lambda x, f=f: _film(f, x, cls) for f in self.decoder_film]
-        maps = self.head(self.decoder(bottleneck, feats[:-1], films or None))  # (B, 4|5, h/4, w/4)
-        maps = F.interpolate(maps, scale_factor=2.0, mode="bilinear", align_corners=False)
-        if not self.cfg.mask_head:
-            return maps, None
-        mask = maps[:, 4]
-        gated = maps[:, 0] * torch.sigmoid(mask)
-        return torch.cat([gated[:, None], maps[:, 1:4]], dim=1), mask
+        ``mask_head``); with ``two_stream``, the paths' means."""
+        return _path_mean(self.decode_paths(feats, cls))
+
+    def decode_paths(
+        self, feats: list[torch.Tensor], cls: torch.Tensor
+    ) -> list[tuple[torch.Tensor, torch.Tensor | None]]:
+        """Each image path's (maps, target-mask logits), as :meth:`decode_with_mask`."""
+        return [
+            _decode(path, feats[4 * i : 4 * i + 4], cls, self.cfg.mask_head)
+            for i, path in enumerate(self.paths)
+        ]
 
     # --- whole model --------------------------------------------------------------------------
     def forward(
@@ -207,8 +227,9 @@ class Teacher(nn.Module):
                 instructions per scene share one pass of the encoder); None when B == S.
 
         Returns:
-            ``{"maps": (B, 4, h, w), "cls": (B, 384)}`` with (h, w) half the crop's size, and
-            with ``mask_head`` ``"mask"``: (B, h, w) target-mask logits.
+            ``{"maps": (B, 4, h, w), "cls": (B, 384)}`` with (h, w) half the crop's size; with
+            ``mask_head`` ``"mask"``: (B, h, w) target-mask logits; with ``two_stream``
+            ``"path_maps"`` and ``"path_masks"``: each path's, whose means those are.
         """
         feats = self.encode_image(images)
         if image_index is not None:
@@ -217,10 +238,15 @@ class Teacher(nn.Module):
             if tokens is None or mask is None:
                 raise ConfigError("pass tokens and mask, or cls")
             cls = self.encode_cls(feats, tokens, mask)
-        maps, target_mask = self.decode_with_mask(feats, cls)
+        outs = self.decode_paths(feats, cls)
+        maps, target_mask = _path_mean(outs)
         out = {"maps": maps, "cls": cls}
         if target_mask is not None:
             out["mask"] = target_mask
+        if len(outs) > 1:
+            out["path_maps"] = [m for m, _ in outs]
+            if target_mask is not None:
+                out["path_masks"] = [k for _, k in outs]
         return out
 
     @torch.no_grad()
@@ -231,6 +257,61 @@ class Teacher(nn.Module):
         tokens, mask = self.text_tokens(texts)
         maps = self(images, tokens, mask)["maps"]
         return maps_to_image_rects(maps.cpu().numpy(), self.cfg)
+
+
+class ImagePath(nn.Module):
+    """A second image path of a ``two_stream`` teacher: its own encoder (``in_channels``
+    input channels), [CLS] injection, decoder and grasp head; the fusion is the teacher's."""
+
+    def __init__(self, cfg: TeacherConfig, in_channels: int) -> None:
+        super().__init__()
+        self.encoder = Encoder(in_channels, cfg.widths)
+        self.film, self.inject, self.decoder, self.decoder_film, self.head = _decoding(cfg)
+
+
+def _decoding(cfg: TeacherConfig) -> tuple[nn.Module, ...]:
+    """An image path's modules after its encoder: the bottleneck FiLM and its 3x3 convolution,
+    the decoder, the decoder stages' FiLMs and the grasp head (FiLMs start at the identity)."""
+    c = cfg.widths[-1]
+    film = nn.Linear(TOKEN_DIM, 2 * c)
+    nn.init.zeros_(film.weight)
+    nn.init.zeros_(film.bias)
+    inject = conv_bn(c, c)
+    decoder = Decoder(cfg.widths)
+    stage_widths = cfg.widths[1:-1][::-1] if cfg.decoder_film else ()
+    decoder_film = nn.ModuleList(nn.Linear(TOKEN_DIM, 2 * w) for w in stage_widths)
+    for stage_film in decoder_film:
+        nn.init.zeros_(stage_film.weight)
+        nn.init.zeros_(stage_film.bias)
+    head = GraspHead(cfg.widths[1], 5 if cfg.mask_head else 4)
+    return film, inject, decoder, decoder_film, head
+
+
+def _decode(
+    path: nn.Module, feats: list[torch.Tensor], cls: torch.Tensor, mask_head: bool
+) -> tuple[torch.Tensor, torch.Tensor | None]:
+    """One path's maps (B, 4, h/2, w/2), the quality gated by the target mask with
+    ``mask_head``, and the mask's logits (B, h/2, w/2) (None without it)."""
+    bottleneck = path.inject(_film(path.film, feats[-1], cls))
+    films = [lambda x, f=f: _film(f, x, cls) for f in path.decoder_film]
+    maps = path.head(path.decoder(bottleneck, feats[:-1], films or None))  # (B, 4|5, h/4, w/4)
+    maps = F.interpolate(maps, scale_factor=2.0, mode="bilinear", align_corners=False)
+    if not mask_head:
+        return maps, None
+    mask = maps[:, 4]
+    gated = maps[:, 0] * torch.sigmoid(mask)
+    return torch.cat([gated[:, None], maps[:, 1:4]], dim=1), mask
+
+
+def _path_mean(
+    outs: list[tuple[torch.Tensor, torch.Tensor | None]],
+) -> tuple[torch.Tensor, torch.Tensor | None]:
+    """The mean of the paths' (maps, mask logits); one path's own tensors unchanged."""
+    if len(outs) == 1:
+        return outs[0]
+    maps = torch.stack([m for m, _ in outs]).mean(0)
+    masks = [k for _, k in outs]
+    return maps, None if masks[0] is None else torch.stack(masks).mean(0)
 
 
 DEPTH_SCALE = 0.05  # metres of relief per unit of the depth channel (objects stand 1-15 cm)

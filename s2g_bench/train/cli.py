@@ -21,7 +21,8 @@ def _cmd_train(args: argparse.Namespace) -> int:
         use_language=not args.no_language,
         decoder_film=not args.no_language,
         mask_head=args.mask_head,
-        depth=args.depth,
+        depth=args.depth or args.two_stream,
+        two_stream=args.two_stream,
     )
     cfg = TrainConfig(
         data=str(args.data),
@@ -121,6 +122,11 @@ def add_subcommands(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument(
         "--depth", action="store_true", help="also read the camera's depth (RGB-D input)"
+    )
+    p.add_argument(
+        "--two-stream",
+        action="store_true",
+        help="an RGB path beside the RGB-D one, one shared [CLS], maps averaged (implies --depth)",
     )
     p.add_argument("--mask-weight", type=float, default=1.0, help="weight of the mask loss")
     p.add_argument("--export", default=None, help="write the final weights and card here")

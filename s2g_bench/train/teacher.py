@@ -99,6 +99,30 @@ def mask_loss(logits: torch.Tensor, object_mask: torch.Tensor, maps: torch.Tenso
     return torch.nn.functional.binary_cross_entropy_with_logits(logits, target)
 
 
+def teacher_loss(
+    out: dict[str, Any], maps: torch.Tensor, masks: torch.Tensor, mask_weight: float
+) -> torch.Tensor:
+    """The teacher's loss from its forward ``out``: :func:`map_loss`, plus ``mask_weight``
+    times :func:`mask_loss` with a mask head; a two-stream teacher's is the mean of its paths'
+    (each path learns to grasp alone, so their mean is an average of two detectors).
+
+    Args:
+        out: :meth:`Teacher.forward`'s output.
+        maps: (B, 4, h, w) target maps; ``masks``: (B, h, w) bool, the target's pixels.
+    """
+    if "path_maps" in out:
+        logits = out.get("path_masks", [None] * len(out["path_maps"]))
+        paths = list(zip(out["path_maps"], logits, strict=True))
+    else:
+        paths = [(out["maps"], out.get("mask"))]
+    total = 0.0
+    for path_maps, logits in paths:
+        total = total + map_loss(path_maps, maps)
+        if logits is not None:
+            total = total + mask_weight * mask_loss(logits, masks, maps)
+    return total / len(paths)
+
+
 def _same_run(stored: dict[str, Any], cfg: TrainConfig) -> bool:
     """Whether a stored run's ``train_config`` is ``cfg`` (the run folder may have moved)."""
     now = json.loads(json.dumps(cfg.to_json()))  # as stored: tuples become lists
@@ -170,9 +194,7 @@ def train_teacher(cfg: TrainConfig, progress: bool = True) -> Path:
                 masks = mirror_masks(masks, batch["image_index"], flip, vertical=True)
             tokens, mask = model.text_tokens(batch["instructions"])
             out_ = model(images, tokens, mask, image_index=batch["image_index"])
-            loss = map_loss(out_["maps"], maps)
-            if "mask" in out_:
-                loss = loss + cfg.mask_weight * mask_loss(out_["mask"], masks, maps)
+            loss = teacher_loss(out_, maps, masks, cfg.mask_weight)
             optimizer.zero_grad(set_to_none=True)
             loss.backward()
             optimizer.step()
