@@ -149,6 +149,24 @@ def test_two_stream_teacher_averages_an_rgb_and_an_rgbd_path():
         Student(cfg)
 
 
+def test_sentence_query_starts_from_minilms_sentence_embedding():
+    """``sentence_query``: the first token is the mean of the text's real tokens (padding
+    excluded), the rest unchanged; older cards read False."""
+    from s2g_bench.models.text_encoder import shared_text_encoder
+
+    texts = ["grasp the mug by its handle", "pick up the banana"]
+    raw, raw_mask = shared_text_encoder().tokens(texts)
+    tokens, mask = Teacher(TeacherConfig(widths=(4, 8, 8, 16), sentence_query=True)).text_tokens(
+        texts
+    )
+    assert torch.equal(mask, raw_mask) and torch.equal(tokens[:, 1:], raw[:, 1:])
+    for i, text in enumerate(texts):
+        alone = shared_text_encoder().tokens([text])[0][0]  # no padding
+        torch.testing.assert_close(tokens[i, 0], alone.mean(0))
+    assert not torch.allclose(tokens[:, 0], raw[:, 0])
+    assert TeacherConfig.from_json({"widths": [4, 8, 8, 16]}).sentence_query is False
+
+
 def test_checkpoint_round_trip_resume_and_corruption(tmp_path):
     torch.manual_seed(0)
     model = Teacher(TeacherConfig(widths=(4, 8, 8, 16)))

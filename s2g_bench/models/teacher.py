@@ -31,6 +31,11 @@ trained on its own maps (``"path_maps"``), and the teacher's maps are their mean
 maps of a separately trained RGB and RGB-D teacher lifted test H (README); this is that pair as
 one network with one [CLS] for the students to distil.
 
+With ``sentence_query`` (opt-in) the fusion's first token, ALBEF's [CLS] query, is MiniLM's
+sentence embedding (the mean of its token features, the pooling all-MiniLM-L6-v2 was trained
+with) in place of BERT's [CLS] token, which that training never used: an unseen object's name
+then starts the query near the seen names MiniLM finds similar.
+
 Typical use::
 
     model = Teacher(TeacherConfig())
@@ -73,6 +78,7 @@ class TeacherConfig:
             metres (:func:`depth_relief`).
         two_stream: Add an RGB-only image path beside the RGB-D one, sharing the fusion and
             [CLS]; the maps are the two paths' mean. Needs ``depth``.
+        sentence_query: The text's first token is MiniLM's mean-pooled sentence embedding.
     """
 
     widths: tuple[int, ...] = (16, 32, 64, 128)
@@ -85,6 +91,7 @@ class TeacherConfig:
     mask_head: bool = False
     depth: bool = False
     two_stream: bool = False
+    sentence_query: bool = False
 
     def __post_init__(self) -> None:
         if self.two_stream and not self.depth:
@@ -99,8 +106,8 @@ class TeacherConfig:
 
     @classmethod
     def from_json(cls, d: dict) -> TeacherConfig:
-        old = {"decoder_film": False, "mask_head": False, "depth": False, "two_stream": False}
-        d = {**old, **d}  # older cards
+        old = {"decoder_film": False, "mask_head": False, "depth": False}
+        d = {**old, "two_stream": False, "sentence_query": False, **d}  # older cards
         return cls(**{k: tuple(v) if isinstance(v, list) else v for k, v in d.items()})
 
     @property
@@ -148,11 +155,17 @@ class Teacher(nn.Module):
         return x - 0.5
 
     def text_tokens(self, texts: Sequence[str]) -> tuple[torch.Tensor, torch.Tensor]:
-        """Frozen MiniLM token features (B, T, 384) and mask; the empty text without language."""
+        """Frozen MiniLM token features (B, T, 384) and mask; the empty text without language;
+        with ``sentence_query``, the first token replaced by the mean over the real tokens."""
         from s2g_bench.models.text_encoder import shared_text_encoder
 
         texts = list(texts) if self.cfg.use_language else [""] * len(texts)
-        return shared_text_encoder().tokens(texts)
+        tokens, mask = shared_text_encoder().tokens(texts)
+        if self.cfg.sentence_query:
+            weights = mask.float()[..., None]
+            sentence = (tokens * weights).sum(1) / weights.sum(1).clamp(min=1.0)
+            tokens = torch.cat([sentence[:, None], tokens[:, 1:]], dim=1)
+        return tokens, mask
 
     @property
     def paths(self) -> list[nn.Module]:

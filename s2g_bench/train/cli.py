@@ -23,6 +23,7 @@ def _cmd_train(args: argparse.Namespace) -> int:
         mask_head=args.mask_head,
         depth=args.depth or args.two_stream,
         two_stream=args.two_stream,
+        sentence_query=args.sentence_query,
     )
     cfg = TrainConfig(
         data=str(args.data),
@@ -127,6 +128,11 @@ def add_subcommands(sub: argparse._SubParsersAction) -> None:
         "--two-stream",
         action="store_true",
         help="an RGB path beside the RGB-D one, one shared [CLS], maps averaged (implies --depth)",
+    )
+    p.add_argument(
+        "--sentence-query",
+        action="store_true",
+        help="start the fusion's [CLS] query from MiniLM's mean-pooled sentence embedding",
     )
     p.add_argument("--mask-weight", type=float, default=1.0, help="weight of the mask loss")
     p.add_argument("--export", default=None, help="write the final weights and card here")
