@@ -33,8 +33,9 @@ one network with one [CLS] for the students to distil.
 
 With ``sentence_query`` (opt-in) the fusion's first token, ALBEF's [CLS] query, is MiniLM's
 sentence embedding (the mean of its token features, the pooling all-MiniLM-L6-v2 was trained
-with) in place of BERT's [CLS] token, which that training never used: an unseen object's name
-then starts the query near the seen names MiniLM finds similar.
+with) in place of BERT's [CLS] token, which that training never used, so that an unseen
+object's name would start the query near the seen names MiniLM finds alike (it scored worse on
+the test split: README).
 
 Typical use::
 
