@@ -105,9 +105,15 @@ class MapAverage:
     (each RGB teacher gets the RGB channels back as uint8) or on RGB ones."""
 
     def __init__(self, teachers: list) -> None:
-        key = [(t.cfg.crop, t.cfg.height_ratio, t.cfg.use_language) for t in teachers]
+        # One token sequence feeds them all, so they must make the same of a text.
+        key = [
+            (t.cfg.crop, t.cfg.height_ratio, t.cfg.use_language, t.cfg.sentence_query)
+            for t in teachers
+        ]
         if len(set(key)) > 1:
-            raise SystemExit("--average: the teachers must share crop, jaw height and language")
+            raise SystemExit(
+                "--average: the teachers must share crop, jaw height, language and query tokens"
+            )
         self.teachers = teachers
         # The first one's config, reading RGB-D when any of them does.
         self.cfg = replace(teachers[0].cfg, depth=any(t.cfg.depth for t in teachers))

@@ -29,7 +29,7 @@ one fusion attends to both paths' bottleneck tokens (their channels side by side
 one [CLS], which each path injects into its own decoder; each path has its own grasp head,
 trained on its own maps (``"path_maps"``), and the teacher's maps are their mean. Averaging the
 maps of a separately trained RGB and RGB-D teacher lifted test H (README); this is that pair as
-one network with one [CLS] for the students to distil.
+one network with one [CLS] for the students to distil (it scored below the pair: README).
 
 With ``sentence_query`` (opt-in) the fusion's first token, ALBEF's [CLS] query, is MiniLM's
 sentence embedding (the mean of its token features, the pooling all-MiniLM-L6-v2 was trained
