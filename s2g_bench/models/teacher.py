@@ -29,7 +29,10 @@ one fusion attends to both paths' bottleneck tokens (their channels side by side
 one [CLS], which each path injects into its own decoder; each path has its own grasp head,
 trained on its own maps (``"path_maps"``), and the teacher's maps are their mean. Averaging the
 maps of a separately trained RGB and RGB-D teacher lifted test H (README); this is that pair as
-one network with one [CLS] for the students to distil (it scored below the pair: README).
+one network with one [CLS] for the students to distil (it scored below the pair: README). With
+``fusion_per_path`` (opt-in; needs ``two_stream``) each path has its own fusion over its own
+bottleneck, and the teacher's [CLS] (B, 768) is the two fusions' [CLS] side by side, each path
+injecting its own half: the pair's two readings of a name, trained as one network.
 
 With ``sentence_query`` (opt-in) the fusion's first token, ALBEF's [CLS] query, is MiniLM's
 sentence embedding (the mean of its token features, the pooling all-MiniLM-L6-v2 was trained
@@ -80,6 +83,8 @@ class TeacherConfig:
         two_stream: Add an RGB-only image path beside the RGB-D one, sharing the fusion and
             [CLS]; the maps are the two paths' mean. Needs ``depth``.
         sentence_query: The text's first token is MiniLM's mean-pooled sentence embedding.
+        fusion_per_path: Each image path its own fusion; the [CLS] is theirs side by side
+            (``cls_dim`` 768). Needs ``two_stream``.
     """
 
     widths: tuple[int, ...] = (16, 32, 64, 128)
@@ -93,8 +98,11 @@ class TeacherConfig:
     depth: bool = False
     two_stream: bool = False
     sentence_query: bool = False
+    fusion_per_path: bool = False
 
     def __post_init__(self) -> None:
+        if self.fusion_per_path and not self.two_stream:
+            raise ConfigError("fusion_per_path gives each image path a fusion: it needs two_stream")
         if self.two_stream and not self.depth:
             raise ConfigError("two_stream adds an RGB path beside an RGB-D one: it needs depth")
         if len(self.widths) != 4 or min(self.widths) < 4:
@@ -108,8 +116,14 @@ class TeacherConfig:
     @classmethod
     def from_json(cls, d: dict) -> TeacherConfig:
         old = {"decoder_film": False, "mask_head": False, "depth": False}
-        d = {**old, "two_stream": False, "sentence_query": False, **d}  # older cards
+        new = {"two_stream": False, "sentence_query": False, "fusion_per_path": False}
+        d = {**old, **new, **d}  # older cards
         return cls(**{k: tuple(v) if isinstance(v, list) else v for k, v in d.items()})
+
+    @property
+    def cls_dim(self) -> int:
+        """Width of the [CLS] the teacher injects (and the students distil)."""
+        return 2 * TOKEN_DIM if self.fusion_per_path else TOKEN_DIM
 
     @property
     def map_scale(self) -> float:
@@ -125,7 +139,7 @@ class Teacher(nn.Module):
         self.cfg = cfg = cfg or TeacherConfig()
         # Creation order fixes the initial weights: kept as the single-path teacher had it.
         self.encoder = Encoder(self.in_channels, cfg.widths)
-        paths = 2 if cfg.two_stream else 1
+        paths = 2 if cfg.two_stream and not cfg.fusion_per_path else 1
         self.fusion = Fusion(paths * cfg.widths[-1], TOKEN_DIM, cfg.fusion_heads, cfg.fusion_layers)
         self.film, self.inject, self.decoder, self.decoder_film, self.head = _decoding(cfg)
         if cfg.two_stream:
@@ -186,8 +200,14 @@ class Teacher(nn.Module):
         self, feats: list[torch.Tensor], tokens: torch.Tensor, mask: torch.Tensor
     ) -> torch.Tensor:
         """Fused [CLS] (B, 384) of a token sequence (B, T, 384) with mask (B, T) and the image
-        (every path's bottleneck, channels side by side)."""
+        (every path's bottleneck, channels side by side); with ``fusion_per_path``, (B, 768):
+        each path's fusion over its own bottleneck, side by side."""
         bottlenecks = feats[3::4]
+        if self.cfg.fusion_per_path:
+            fusions = [path.fusion for path in self.paths]
+            return torch.cat(
+                [f(tokens, mask, b) for f, b in zip(fusions, bottlenecks, strict=True)], dim=1
+            )
         image = bottlenecks[0] if len(bottlenecks) == 1 else torch.cat(bottlenecks, dim=1)
         return self.fusion(tokens, mask, image)
 
@@ -216,9 +236,16 @@ class Teacher(nn.Module):
     def decode_paths(
         self, feats: list[torch.Tensor], cls: torch.Tensor
     ) -> list[tuple[torch.Tensor, torch.Tensor | None]]:
-        """Each image path's (maps, target-mask logits), as :meth:`decode_with_mask`."""
+        """Each image path's (maps, target-mask logits), as :meth:`decode_with_mask`; with
+        ``fusion_per_path`` each path injects its own 384 channels of ``cls``."""
+        per_path = self.cfg.fusion_per_path
         return [
-            _decode(path, feats[4 * i : 4 * i + 4], cls, self.cfg.mask_head)
+            _decode(
+                path,
+                feats[4 * i : 4 * i + 4],
+                cls[:, TOKEN_DIM * i : TOKEN_DIM * (i + 1)] if per_path else cls,
+                self.cfg.mask_head,
+            )
             for i, path in enumerate(self.paths)
         ]
 
@@ -236,12 +263,12 @@ class Teacher(nn.Module):
         Args:
             images: (S, 3, 224, 224) uint8 or [0, 1] float.
             tokens: (B, T, 384) token features; ``mask`` (B, T) bool, True on real tokens.
-            cls: (B, 384) a [CLS] to use instead of fusing ``tokens``.
+            cls: (B, ``cfg.cls_dim``) a [CLS] to use instead of fusing ``tokens``.
             image_index: (B,) long, which image each instruction is about (several
                 instructions per scene share one pass of the encoder); None when B == S.
 
         Returns:
-            ``{"maps": (B, 4, h, w), "cls": (B, 384)}`` with (h, w) half the crop's size; with
+            ``{"maps": (B, 4, h, w), "cls": (B, cls_dim)}`` with (h, w) half the crop's size; with
             ``mask_head`` ``"mask"``: (B, h, w) target-mask logits; with ``two_stream``
             ``"path_maps"`` and ``"path_masks"``: each path's, whose means those are.
         """
@@ -275,12 +302,15 @@ class Teacher(nn.Module):
 
 class ImagePath(nn.Module):
     """A second image path of a ``two_stream`` teacher: its own encoder (``in_channels``
-    input channels), [CLS] injection, decoder and grasp head; the fusion is the teacher's."""
+    input channels), [CLS] injection, decoder and grasp head; the fusion is the teacher's, or
+    with ``fusion_per_path`` its own."""
 
     def __init__(self, cfg: TeacherConfig, in_channels: int) -> None:
         super().__init__()
         self.encoder = Encoder(in_channels, cfg.widths)
         self.film, self.inject, self.decoder, self.decoder_film, self.head = _decoding(cfg)
+        if cfg.fusion_per_path:
+            self.fusion = Fusion(cfg.widths[-1], TOKEN_DIM, cfg.fusion_heads, cfg.fusion_layers)
 
 
 def _decoding(cfg: TeacherConfig) -> tuple[nn.Module, ...]:

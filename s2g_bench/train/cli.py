@@ -21,8 +21,9 @@ def _cmd_train(args: argparse.Namespace) -> int:
         use_language=not args.no_language,
         decoder_film=not args.no_language,
         mask_head=args.mask_head,
-        depth=args.depth or args.two_stream,
-        two_stream=args.two_stream,
+        depth=args.depth or args.two_stream or args.fusion_per_path,
+        two_stream=args.two_stream or args.fusion_per_path,
+        fusion_per_path=args.fusion_per_path,
         sentence_query=args.sentence_query,
     )
     cfg = TrainConfig(
@@ -128,6 +129,11 @@ def add_subcommands(sub: argparse._SubParsersAction) -> None:
         "--two-stream",
         action="store_true",
         help="an RGB path beside the RGB-D one, one shared [CLS], maps averaged (implies --depth)",
+    )
+    p.add_argument(
+        "--fusion-per-path",
+        action="store_true",
+        help="--two-stream with a fusion per path, the [CLS] theirs side by side (implies it)",
     )
     p.add_argument(
         "--sentence-query",
