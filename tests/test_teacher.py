@@ -106,8 +106,6 @@ def test_two_stream_teacher_averages_an_rgb_and_an_rgbd_path():
     from s2g_bench.errors import ConfigError
     from s2g_bench.train.teacher import teacher_loss
 
-    with pytest.raises(ConfigError, match="needs depth"):
-        TeacherConfig(two_stream=True)
     assert TeacherConfig.from_json({"widths": [4, 8, 8, 16], "depth": True}).two_stream is False
     torch.manual_seed(0)
     cfg = TeacherConfig(widths=(4, 8, 8, 16), mask_head=True, depth=True, two_stream=True)
@@ -150,43 +148,42 @@ def test_two_stream_teacher_averages_an_rgb_and_an_rgbd_path():
 
 
 def test_fusion_per_path_gives_each_path_its_own_half_of_the_cls():
-    """``fusion_per_path``: two fusions, the [CLS] (B, 768) theirs side by side, each path's
-    maps set by its own half alone, and each path's loss reaching only its own weights."""
+    """``fusion_per_path`` (here two RGB paths): two fusions, the [CLS] (B, 768) theirs side by
+    side, each path's maps set by its own half alone, its loss reaching only its own weights."""
     from s2g_bench.errors import ConfigError
     from s2g_bench.models.fusion import Fusion
 
     with pytest.raises(ConfigError, match="needs two_stream"):
-        TeacherConfig(depth=True, fusion_per_path=True)
+        TeacherConfig(fusion_per_path=True)
     assert TeacherConfig.from_json({"depth": True, "two_stream": True}).fusion_per_path is False
     torch.manual_seed(0)
-    cfg = TeacherConfig(
-        widths=(4, 8, 8, 16), mask_head=True, depth=True, two_stream=True, fusion_per_path=True
-    )
+    cfg = TeacherConfig(widths=(4, 8, 8, 16), mask_head=True, two_stream=True, fusion_per_path=True)
     model = Teacher(cfg)
     assert cfg.cls_dim == 768 and TeacherConfig().cls_dim == 384
+    stems = [path.encoder.stages[0][0].weight for path in model.paths]
+    assert stems[0].shape == stems[1].shape == (4, 3, 3, 3) and not torch.equal(*stems)
     assert isinstance(model.rgb_path.fusion, Fusion)
     assert model.fusion.image_proj.in_features == model.rgb_path.fusion.image_proj.in_features == 16
     for film in (model.film, model.rgb_path.film):  # FiLMs start at 0: make the [CLS] matter
         torch.nn.init.normal_(film.weight, std=0.1)
     tokens, mask = model.text_tokens(["grasp the mug by its handle"])
-    depth = torch.linspace(0.5, 1.5, 224)[:, None].expand(1, 1, 224, 224).clone()
-    rgbd = torch.cat([_images(1).float() / 255.0, depth], dim=1)
+    rgb = _images(1)
     model.eval()
     with torch.no_grad():
-        out = model(rgbd, tokens, mask)
+        out = model(rgb, tokens, mask)
         assert out["cls"].shape == (1, 768)
-        feats = model.encode_image(rgbd)
+        feats = model.encode_image(rgb)
         torch.testing.assert_close(out["cls"][:, :384], model.fusion(tokens, mask, feats[3]))
         torch.testing.assert_close(
             out["cls"][:, 384:], model.rgb_path.fusion(tokens, mask, feats[7])
         )
         other = out["cls"].clone()
         other[:, 384:] = torch.randn(1, 384)
-        moved = model(rgbd, cls=other)
+        moved = model(rgb, cls=other)
     torch.testing.assert_close(moved["path_maps"][0], out["path_maps"][0])
     assert (moved["path_maps"][1] - out["path_maps"][1]).abs().max() > 1e-4
     model.train()
-    out = model(rgbd, tokens, mask)
+    out = model(rgb, tokens, mask)
     out["path_maps"][0].square().mean().backward()
     assert all(p.grad is None or not p.grad.any() for p in model.rgb_path.parameters())
     assert model.fusion.image_proj.weight.grad.abs().sum() > 0

@@ -24,15 +24,16 @@ since objects cover a few percent of a row), so the channel holds the objects' r
 the camera's tilt (:func:`depth_relief`). No camera-noise model covers depth, so these teachers
 are scored on clean images.
 
-With ``two_stream`` (opt-in; needs ``depth``) a second image path reads the RGB channels alone:
-one fusion attends to both paths' bottleneck tokens (their channels side by side) and gives the
+With ``two_stream`` (opt-in) a second image path reads the RGB channels alone (beside an RGB-D
+path with ``depth``, else beside the first RGB path, from its own initial weights): one fusion attends to both paths' bottleneck tokens (their channels side by side) and gives the
 one [CLS], which each path injects into its own decoder; each path has its own grasp head,
 trained on its own maps (``"path_maps"``), and the teacher's maps are their mean. Averaging the
 maps of a separately trained RGB and RGB-D teacher lifted test H (README); this is that pair as
 one network with one [CLS] for the students to distil (it scored below the pair: README). With
 ``fusion_per_path`` (opt-in; needs ``two_stream``) each path has its own fusion over its own
 bottleneck, and the teacher's [CLS] (B, 768) is the two fusions' [CLS] side by side, each path
-injecting its own half: the pair's two readings of a name, trained as one network.
+injecting its own half: two readings of a name, trained as one network (an ensemble of two
+detectors that share only their batches).
 
 With ``sentence_query`` (opt-in) the fusion's first token, ALBEF's [CLS] query, is MiniLM's
 sentence embedding (the mean of its token features, the pooling all-MiniLM-L6-v2 was trained
@@ -80,8 +81,8 @@ class TeacherConfig:
         mask_head: Predict the named object's mask and gate the quality map with it.
         depth: Read depth too: images are (B, 4, 224, 224) float, RGB in [0, 1] and depth in
             metres (:func:`depth_relief`).
-        two_stream: Add an RGB-only image path beside the RGB-D one, sharing the fusion and
-            [CLS]; the maps are the two paths' mean. Needs ``depth``.
+        two_stream: Add an RGB-only image path beside the first (RGB-D with ``depth``),
+            sharing the fusion and [CLS]; the maps are the two paths' mean.
         sentence_query: The text's first token is MiniLM's mean-pooled sentence embedding.
         fusion_per_path: Each image path its own fusion; the [CLS] is theirs side by side
             (``cls_dim`` 768). Needs ``two_stream``.
@@ -103,8 +104,6 @@ class TeacherConfig:
     def __post_init__(self) -> None:
         if self.fusion_per_path and not self.two_stream:
             raise ConfigError("fusion_per_path gives each image path a fusion: it needs two_stream")
-        if self.two_stream and not self.depth:
-            raise ConfigError("two_stream adds an RGB path beside an RGB-D one: it needs depth")
         if len(self.widths) != 4 or min(self.widths) < 4:
             raise ConfigError(f"widths must be 4 stage widths >= 4, got {self.widths}")
         if self.crop[2] % 16 or self.crop[3] % 16:

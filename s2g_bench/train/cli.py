@@ -21,7 +21,7 @@ def _cmd_train(args: argparse.Namespace) -> int:
         use_language=not args.no_language,
         decoder_film=not args.no_language,
         mask_head=args.mask_head,
-        depth=args.depth or args.two_stream or args.fusion_per_path,
+        depth=args.depth or args.two_stream,
         two_stream=args.two_stream or args.fusion_per_path,
         fusion_per_path=args.fusion_per_path,
         sentence_query=args.sentence_query,
@@ -133,7 +133,8 @@ def add_subcommands(sub: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--fusion-per-path",
         action="store_true",
-        help="--two-stream with a fusion per path, the [CLS] theirs side by side (implies it)",
+        help="two image paths, RGB and RGB (RGB-D and RGB with --depth), each its own fusion, "
+        "the [CLS] theirs side by side, maps averaged",
     )
     p.add_argument(
         "--sentence-query",
