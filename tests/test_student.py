@@ -16,6 +16,8 @@ from s2g_bench.student.model import Student, StudentConfig
 from s2g_bench.student.train import kd_lambda, kd_loss, query_loss
 
 SMALL = TeacherConfig(widths=(4, 8, 8, 16))
+# Two RGB paths, each its own fusion: the [CLS] (B, 768) is theirs side by side.
+PAIR = TeacherConfig(widths=(4, 8, 8, 16), two_stream=True, fusion_per_path=True)
 
 
 def _images(n: int = 2, seed: int = 0) -> torch.Tensor:
@@ -23,9 +25,9 @@ def _images(n: int = 2, seed: int = 0) -> torch.Tensor:
     return torch.randint(0, 256, (n, 3, 224, 224), generator=g, dtype=torch.uint8)
 
 
-def _teacher() -> Teacher:
+def _teacher(cfg: TeacherConfig = SMALL) -> Teacher:
     torch.manual_seed(0)
-    teacher = Teacher(SMALL).eval()
+    teacher = Teacher(cfg).eval()
     with torch.no_grad():  # non-trivial FiLM so the [CLS] matters
         for p in teacher.parameters():
             p.add_(0.01 * torch.randn_like(p))
@@ -82,16 +84,21 @@ def test_stem_on_subbands_equals_rgb_stem_without_hh():
     torch.testing.assert_close(sub, rgb)
 
 
-def test_rgb_student_with_identity_projector_is_the_teacher():
-    teacher = _teacher()
+@pytest.mark.parametrize("cfg", [SMALL, PAIR], ids=["one-path", "path-pair"])
+def test_rgb_student_with_identity_projector_is_the_teacher(cfg):
+    teacher = _teacher(cfg)
     student = Student.from_teacher(teacher, StudentConfig(use_dwt=False)).eval()
     tokens, mask = teacher.text_tokens(["grasp the mug by its handle"])
     tokens = tokens[:, : int(mask.sum())]  # the student's tokens carry no padding
     with torch.no_grad():
         t = teacher(_images(1), tokens, torch.ones(tokens.shape[:2], dtype=torch.bool))
         s = student.forward_speech(_images(1), tokens)
+    assert s["cls"].shape == (1, cfg.cls_dim)
     torch.testing.assert_close(s["cls"], t["cls"])
     torch.testing.assert_close(s["maps"], t["maps"])
+    with torch.no_grad():  # and its query is the teacher's (both fusions' with a pair)
+        query = teacher.text_query(tokens, torch.ones(tokens.shape[:2], dtype=torch.bool))
+    torch.testing.assert_close(student.speech_query(tokens), query)
 
 
 def test_fusion_query_is_image_free_and_fixes_the_cls():
@@ -146,13 +153,24 @@ def test_token_mixing_projector_starts_as_identity_and_mixes_once_trained():
     assert StudentConfig.from_json(old_card).projector_mixing == 0  # cards before the mixer
 
 
-def test_only_projector_and_first_stages_train():
-    student = Student.from_teacher(_teacher(), StudentConfig(trained_stages=2))
+@pytest.mark.parametrize("cfg", [SMALL, PAIR], ids=["one-path", "path-pair"])
+def test_only_projector_and_first_stages_train(cfg):
+    teacher = _teacher(cfg)
+    student = Student.from_teacher(teacher, StudentConfig(trained_stages=2))
     trained = {n for n, p in student.named_parameters() if p.requires_grad}
-    assert trained and all(
-        n.startswith(("projector.", "encoder.stages.0.", "encoder.stages.1.")) for n in trained
-    )
-    assert student.encoder.stages[0][0].in_channels == 9
+    paths = ("", "rgb_path.") if cfg.two_stream else ("",)
+    firsts = tuple(f"{p}encoder.stages.{i}." for p in paths for i in (0, 1))
+    assert trained and all(n.startswith(("projector.", *firsts)) for n in trained)
+    assert set(student.trained_state()) == {
+        k for k in student.state_dict() if k.startswith(("projector.", *firsts))
+    }
+    for path in student.paths:  # each stem converted from the teacher's own RGB one
+        assert path.encoder.stages[0][0].in_channels == 9
+    if cfg.two_stream:
+        torch.testing.assert_close(
+            student.rgb_path.encoder.stages[0][0].weight,
+            stem_from_rgb(teacher.rgb_path.encoder.stages[0][0].weight),
+        )
     student.train()
     assert (
         not student.head.training and not student.decoder.training and not student.fusion.training
@@ -160,8 +178,9 @@ def test_only_projector_and_first_stages_train():
     assert student.encoder.stages[0].training and student.projector.training
     out = student.forward_speech(_images(1), torch.randn(2, 9, 384), torch.tensor([0, 0]))
     out["maps"].sum().backward()
-    assert student.head.out.weight.grad is None
-    assert student.encoder.stages[0][0].weight.grad is not None
+    for path in student.paths:
+        assert path.head.out.weight.grad is None
+        assert path.encoder.stages[0][0].weight.grad is not None
     with pytest.raises(ConfigError):
         student.forward_speech(_images(1), torch.randn(9, 384))
 

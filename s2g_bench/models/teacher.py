@@ -191,8 +191,8 @@ class Teacher(nn.Module):
         ``two_stream``, the RGB-D path's four then the RGB path's four."""
         x = self.preprocess(images)
         feats = self.encoder(x)
-        if self.cfg.two_stream:
-            feats = feats + self.rgb_path.encoder(x[:, :3])
+        if self.cfg.two_stream:  # the second path reads RGB: all of x, or x without depth
+            feats = feats + self.rgb_path.encoder(x[:, :3] if self.cfg.depth else x)
         return feats
 
     def encode_cls(
@@ -209,6 +209,13 @@ class Teacher(nn.Module):
             )
         image = bottlenecks[0] if len(bottlenecks) == 1 else torch.cat(bottlenecks, dim=1)
         return self.fusion(tokens, mask, image)
+
+    def text_query(self, tokens: torch.Tensor, mask: torch.Tensor) -> torch.Tensor:
+        """(B, ``cls_dim``) the fusion's image-free [CLS] query (:meth:`Fusion.query`) of a token
+        sequence (B, T, 384) with mask (B, T); with ``fusion_per_path``, each fusion's, side by
+        side."""
+        fusions = [p.fusion for p in self.paths] if self.cfg.fusion_per_path else [self.fusion]
+        return torch.cat([f.query(tokens, mask) for f in fusions], dim=1)
 
     @torch.no_grad()
     def encode_text(self, images: torch.Tensor, texts: Sequence[str]) -> torch.Tensor:

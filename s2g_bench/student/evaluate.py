@@ -52,10 +52,11 @@ def student_outputs(
     rerun: int = 0,
     batch_size: int = 32,
 ) -> dict[str, np.ndarray]:
-    """Top-1 rectangles (N, 5) and [CLS] (N, 384) of every sample from its ``tokens`` row."""
+    """Top-1 rectangles (N, 5) and [CLS] (N, ``cls_dim``) of every sample from its ``tokens``
+    row."""
     student.eval()
     rects = np.zeros((len(ds), 5), np.float32)
-    cls = torch.zeros(len(ds), tokens.shape[-1])
+    cls = torch.zeros(len(ds), student.cfg.cls_dim)
     for batch in make_loader(ds, batch_size, seed=None):
         idx = batch["index"]
         images = noisy_images(batch["images"], camera_noise, batch["scene_seeds"], rerun)

@@ -137,10 +137,11 @@ class Student(Teacher):
         super().__init__(teacher_cfg)
         self.student_cfg = cfg = cfg or StudentConfig()
         if cfg.use_dwt:
-            stem = self.encoder.stages[0][0]
-            self.encoder.stages[0][0] = nn.Conv2d(
-                3 * len(KEPT), stem.out_channels, 3, 1, 1, bias=False
-            )
+            for path in self.paths:  # every path reads RGB (depth is refused above)
+                stem = path.encoder.stages[0][0]
+                path.encoder.stages[0][0] = nn.Conv2d(
+                    3 * len(KEPT), stem.out_channels, 3, 1, 1, bias=False
+                )
         self.projector = Projector(
             TOKEN_DIM, cfg.projector_hidden, cfg.projector_mixing, cfg.k_utter + 1
         )
@@ -156,23 +157,32 @@ class Student(Teacher):
         cfg = cfg or StudentConfig()
         student = cls(teacher.cfg, cfg)
         state = {k: v.clone() for k, v in teacher.state_dict().items()}
-        stem_key = "encoder.stages.0.0.weight"
         if cfg.use_dwt:
-            state[stem_key] = stem_from_rgb(state[stem_key])
+            for prefix in student.path_prefixes:
+                stem_key = f"{prefix}encoder.stages.0.0.weight"
+                state[stem_key] = stem_from_rgb(state[stem_key])
         missing, unexpected = student.load_state_dict(state, strict=False)
         if unexpected or any(not k.startswith("projector.") for k in missing):
             raise ConfigError(f"teacher weights do not fit the student: {missing} {unexpected}")
         return student
 
     # --- what is trained --------------------------------------------------------------------
+    @property
+    def path_prefixes(self) -> list[str]:
+        """State-dict prefixes of the image paths (the second, RGB one of a two-stream teacher)."""
+        return ["", "rgb_path."] if self.cfg.two_stream else [""]
+
     def trained_modules(self) -> list[nn.Module]:
-        """The projector and the first ``trained_stages`` encoder stages."""
-        return [self.projector, *self.encoder.stages[: self.student_cfg.trained_stages]]
+        """The projector and each image path's first ``trained_stages`` encoder stages."""
+        n = self.student_cfg.trained_stages
+        return [self.projector, *(s for p in self.paths for s in p.encoder.stages[:n])]
 
     def trained_state(self) -> dict[str, torch.Tensor]:
         """Weights and buffers of :meth:`trained_modules` (what a shipped student stores)."""
         prefixes = ("projector.",) + tuple(
-            f"encoder.stages.{i}." for i in range(self.student_cfg.trained_stages)
+            f"{path}encoder.stages.{i}."
+            for path in self.path_prefixes
+            for i in range(self.student_cfg.trained_stages)
         )
         return {k: v for k, v in self.state_dict().items() if k.startswith(prefixes)}
 
@@ -205,24 +215,26 @@ class Student(Teacher):
     def speech_cls(
         self, feats: list[torch.Tensor], speech: torch.Tensor, use_projector: bool = True
     ) -> torch.Tensor:
-        """The student's [CLS] (B, 384) from encoder features and Whisper tokens."""
+        """The student's [CLS] (B, ``cls_dim``) from encoder features and Whisper tokens."""
         tokens = self.project(speech, use_projector)
         mask = torch.ones(tokens.shape[:2], dtype=torch.bool, device=tokens.device)
         return self.encode_cls(feats, tokens, mask)
 
     def speech_query(self, speech: torch.Tensor) -> torch.Tensor:
-        """(B, 384) the fusion's image-free [CLS] query (:meth:`Fusion.query`) of Whisper tokens."""
+        """(B, ``cls_dim``) the image-free [CLS] query (:meth:`Teacher.text_query`) of Whisper
+        tokens."""
         tokens = self.project(speech)
         mask = torch.ones(tokens.shape[:2], dtype=torch.bool, device=tokens.device)
-        return self.fusion.query(tokens, mask)
+        return self.text_query(tokens, mask)
 
     def speech_cls_and_query(
         self, feats: list[torch.Tensor], speech: torch.Tensor
     ) -> tuple[torch.Tensor, torch.Tensor]:
-        """:meth:`speech_cls` and :meth:`speech_query` (both (B, 384)) from one projection."""
+        """:meth:`speech_cls` and :meth:`speech_query` (both (B, ``cls_dim``)) from one
+        projection."""
         tokens = self.project(speech)
         mask = torch.ones(tokens.shape[:2], dtype=torch.bool, device=tokens.device)
-        return self.encode_cls(feats, tokens, mask), self.fusion.query(tokens, mask)
+        return self.encode_cls(feats, tokens, mask), self.text_query(tokens, mask)
 
     def forward_speech(
         self,

@@ -176,16 +176,16 @@ def map_distillation_loss(pred: torch.Tensor, target: torch.Tensor) -> torch.Ten
 
 @torch.no_grad()
 def teacher_query(teacher: torch.nn.Module, texts: list[str], batch: int = 256) -> torch.Tensor:
-    """(len(texts), 384) the fusion's image-free [CLS] query of each text (no image needed)."""
+    """(len(texts), ``cls_dim``) the image-free [CLS] query of each text (no image needed)."""
     out = [
-        teacher.fusion.query(*teacher.text_tokens(texts[i : i + batch]))
+        teacher.text_query(*teacher.text_tokens(texts[i : i + batch]))
         for i in range(0, len(texts), batch)
     ]
-    return torch.cat(out) if out else torch.zeros(0, 384)
+    return torch.cat(out) if out else torch.zeros(0, teacher.cfg.cls_dim)
 
 
 def query_loss(student_query: torch.Tensor, teacher_query: torch.Tensor) -> torch.Tensor:
-    """Mean of ``|q_s - q_t|^2 / |q_t|^2`` over the batch, queries (B, 384)."""
+    """Mean of ``|q_s - q_t|^2 / |q_t|^2`` over the batch, queries (B, ``cls_dim``)."""
     err = (student_query - teacher_query).pow(2).sum(-1)
     return (err / teacher_query.pow(2).sum(-1).clamp(min=1e-8)).mean()
 
@@ -197,7 +197,7 @@ def teacher_cls(
     texts: list[str],
     image_index: torch.Tensor | None = None,
 ) -> torch.Tensor:
-    """The teacher's fused [CLS] (B, 384) of each text with its image."""
+    """The teacher's fused [CLS] (B, ``cls_dim``) of each text with its image."""
     feats = teacher.encode_image(images)
     if image_index is not None:
         feats = [f[image_index] for f in feats]
@@ -211,12 +211,13 @@ def teacher_cls_table(
     progress: bool = False,
     texts: list[str] | None = None,
 ) -> torch.Tensor:
-    """(len(ds), 384) the teacher's [CLS] of every sample's image with its own instruction;
-    with ``texts``, (len(texts), 384) that of sample ``i``'s image with ``texts[i]``."""
+    """(len(ds), ``cls_dim``) the teacher's [CLS] of every sample's image with its own
+    instruction; with ``texts``, (len(texts), ``cls_dim``) that of sample ``i``'s image with
+    ``texts[i]``."""
     from tqdm import tqdm
 
     n = len(ds) if texts is None else len(texts)
-    table = torch.zeros(n, 384)
+    table = torch.zeros(n, teacher.cfg.cls_dim)
     for batch in tqdm(make_loader(ds, 64, seed=None), desc="teacher [CLS]", disable=not progress):
         keep = [j for j, i in enumerate(batch["index"].tolist()) if i < n]
         if not keep:
@@ -278,7 +279,7 @@ class TeacherTargets:
     def cls(
         self, batch: dict[str, Any], vocab_ids: torch.Tensor, said_image: torch.Tensor
     ) -> torch.Tensor:
-        """(B + V, 384) the batch's items' [CLS], then its V vocabulary commands'.
+        """(B + V, ``cls_dim``) the batch's items' [CLS], then its V vocabulary commands'.
 
         Args:
             batch: The loader's batch.
@@ -291,7 +292,7 @@ class TeacherTargets:
         return teacher_cls(self.teacher, batch["images"], self._said(batch, vocab_ids), said_image)
 
     def query(self, batch: dict[str, Any], vocab_ids: torch.Tensor) -> torch.Tensor:
-        """(B + V, 384) the same texts' image-free [CLS] queries."""
+        """(B + V, ``cls_dim``) the same texts' image-free [CLS] queries."""
         if self.teacher is None:
             return torch.cat([self.query_table[batch["index"]], self.vocab_query_table[vocab_ids]])
         return teacher_query(self.teacher, self._said(batch, vocab_ids))
@@ -305,7 +306,7 @@ def kd_loss(
     query_weight: float = 0.0,
     mean_cls: torch.Tensor | None = None,
 ) -> tuple[torch.Tensor, torch.Tensor | None]:
-    """L_KD on [CLS] (B, 384): 1 - cosine (on centred [CLS] with ``mean_cls``), plus
+    """L_KD on [CLS] (B, ``cls_dim``): 1 - cosine (on centred [CLS] with ``mean_cls``), plus
     ``query_weight`` times :func:`query_loss` when queries are given.
 
     Returns:
