@@ -25,7 +25,8 @@ average and the students distil one teacher's [CLS]. A teacher is a policy name 
 training checkpoint's JSON (``.cache/runs/RUN/ckpt-019.json``).
 
 ``--each-path`` also scores each image path of a two-stream teacher alone (its own maps, with
-the shared [CLS]), as ``NAME/rgbd`` and ``NAME/rgb``.
+the teacher's [CLS]), as ``NAME/rgbd`` (``NAME/rgb0`` for a teacher of two RGB paths) and
+``NAME/rgb``.
 """
 
 from __future__ import annotations
@@ -133,7 +134,8 @@ class MapAverage:
 
 class OnePath:
     """One image path of a two-stream teacher, called like a :class:`Teacher`: its own maps
-    (path 0 reads RGB-D, path 1 RGB), with the [CLS] the fusion makes of both."""
+    (path 0 the first, RGB-D with ``depth``; path 1 RGB), with the teacher's [CLS] (one fusion's
+    over both paths, or with ``fusion_per_path`` each path's own half)."""
 
     def __init__(self, teacher, path: int) -> None:
         self.teacher, self.path, self.cfg = teacher, path, teacher.cfg
@@ -174,7 +176,11 @@ def main() -> None:
     if args.each_path:
         for name, model in list(models.items()):
             if getattr(model.cfg, "two_stream", False):
-                models[f"{name}/rgbd"], models[f"{name}/rgb"] = OnePath(model, 0), OnePath(model, 1)
+                first = "rgbd" if model.cfg.depth else "rgb0"
+                models[f"{name}/{first}"], models[f"{name}/rgb"] = (
+                    OnePath(model, 0),
+                    OnePath(model, 1),
+                )
     for name, model in models.items():
         cfg = model.cfg
         data = args.data or default_dataset_dir()
