@@ -25,8 +25,9 @@ the camera's tilt (:func:`depth_relief`). No camera-noise model covers depth, so
 are scored on clean images.
 
 With ``two_stream`` (opt-in) a second image path reads the RGB channels alone (beside an RGB-D
-path with ``depth``, else beside the first RGB path, from its own initial weights): one fusion attends to both paths' bottleneck tokens (their channels side by side) and gives the
-one [CLS], which each path injects into its own decoder; each path has its own grasp head,
+path with ``depth``, else beside the first RGB path, from its own initial weights): one fusion
+attends to both paths' bottleneck tokens (their channels side by side) and gives the one [CLS],
+which each path injects into its own decoder; each path has its own grasp head,
 trained on its own maps (``"path_maps"``), and the teacher's maps are their mean. Averaging the
 maps of a separately trained RGB and RGB-D teacher lifted test H (README); this is that pair as
 one network with one [CLS] for the students to distil (it scored below the pair: README). With
@@ -188,7 +189,7 @@ class Teacher(nn.Module):
 
     def encode_image(self, images: torch.Tensor) -> list[torch.Tensor]:
         """Encoder features [H/2, H/4, H/8, H/16] of the preprocessed crop; with
-        ``two_stream``, the RGB-D path's four then the RGB path's four."""
+        ``two_stream``, the first path's four (RGB-D with ``depth``) then the RGB path's four."""
         x = self.preprocess(images)
         feats = self.encoder(x)
         if self.cfg.two_stream:  # the second path reads RGB: all of x, or x without depth
@@ -219,7 +220,7 @@ class Teacher(nn.Module):
 
     @torch.no_grad()
     def encode_text(self, images: torch.Tensor, texts: Sequence[str]) -> torch.Tensor:
-        """The fused [CLS] (B, 384) of one text per image: what the speech student distils."""
+        """The fused [CLS] (B, ``cls_dim``) of one text per image: what the students distil."""
         tokens, mask = self.text_tokens(texts)
         return self.encode_cls(self.encode_image(images), tokens, mask)
 
