@@ -177,10 +177,8 @@ def main() -> None:
         for name, model in list(models.items()):
             if getattr(model.cfg, "two_stream", False):
                 first = "rgbd" if model.cfg.depth else "rgb0"
-                models[f"{name}/{first}"], models[f"{name}/rgb"] = (
-                    OnePath(model, 0),
-                    OnePath(model, 1),
-                )
+                models[f"{name}/{first}"] = OnePath(model, 0)
+                models[f"{name}/rgb"] = OnePath(model, 1)
     for name, model in models.items():
         cfg = model.cfg
         data = args.data or default_dataset_dir()

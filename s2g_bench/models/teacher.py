@@ -187,6 +187,11 @@ class Teacher(nn.Module):
         """The image paths: this module's own, and with ``two_stream`` the RGB one."""
         return [self, self.rgb_path] if self.cfg.two_stream else [self]
 
+    @property
+    def fusions(self) -> list[nn.Module]:
+        """The fusions: one, or with ``fusion_per_path`` each path's (their [CLS] side by side)."""
+        return [p.fusion for p in self.paths] if self.cfg.fusion_per_path else [self.fusion]
+
     def encode_image(self, images: torch.Tensor) -> list[torch.Tensor]:
         """Encoder features [H/2, H/4, H/8, H/16] of the preprocessed crop; with
         ``two_stream``, the first path's four (RGB-D with ``depth``) then the RGB path's four."""
@@ -204,10 +209,8 @@ class Teacher(nn.Module):
         each path's fusion over its own bottleneck, side by side."""
         bottlenecks = feats[3::4]
         if self.cfg.fusion_per_path:
-            fusions = [path.fusion for path in self.paths]
-            return torch.cat(
-                [f(tokens, mask, b) for f, b in zip(fusions, bottlenecks, strict=True)], dim=1
-            )
+            pairs = zip(self.fusions, bottlenecks, strict=True)
+            return torch.cat([f(tokens, mask, b) for f, b in pairs], dim=1)
         image = bottlenecks[0] if len(bottlenecks) == 1 else torch.cat(bottlenecks, dim=1)
         return self.fusion(tokens, mask, image)
 
@@ -215,8 +218,7 @@ class Teacher(nn.Module):
         """(B, ``cls_dim``) the fusion's image-free [CLS] query (:meth:`Fusion.query`) of a token
         sequence (B, T, 384) with mask (B, T); with ``fusion_per_path``, each fusion's, side by
         side."""
-        fusions = [p.fusion for p in self.paths] if self.cfg.fusion_per_path else [self.fusion]
-        return torch.cat([f.query(tokens, mask) for f in fusions], dim=1)
+        return torch.cat([f.query(tokens, mask) for f in self.fusions], dim=1)
 
     @torch.no_grad()
     def encode_text(self, images: torch.Tensor, texts: Sequence[str]) -> torch.Tensor:
