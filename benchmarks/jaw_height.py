@@ -6,7 +6,7 @@ The detector predicts a grasp's centre, angle and opening; the jaw height of its
 convention, GR-ConvNet's half the opening (``TeacherConfig.height_ratio``), that no policy
 executes (the env ignores it) but that the metric's IoU reads. The ground truth's jaw height is
 the gripper's pads, 2 cm at every grasp (``JAW_HEIGHT`` in ``s2g_bench/sim/objects/builder.py``),
-so in pixels it varies only with distance. This script scores the same top-1 grasps (centre,
+so in pixels it varies mostly with distance. This script scores the same top-1 grasps (centre,
 angle, opening unchanged) with other heights: other shares of the opening, and a constant, the
 median ground-truth height over the train split's rectangles. Prints JSON.
 """
