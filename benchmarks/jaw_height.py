@@ -18,9 +18,10 @@ import json
 
 import numpy as np
 import torch
+from flip_tta import scores
 
-from s2g_bench.bench.metrics import grasp_success, seen_unseen
-from s2g_bench.data.dataset import GraspDataset
+from s2g_bench.data.dataset import GraspDataset, load_data_config
+from s2g_bench.data.generate import shard_names
 from s2g_bench.paths import default_dataset_dir
 from s2g_bench.train.evaluate import predict_split
 from s2g_bench.train.policy import load_teacher
@@ -28,9 +29,15 @@ from s2g_bench.train.policy import load_teacher
 RATIOS = (0.3, 0.4, 0.5, 0.6, 0.8, 1.0)
 
 
-def scores(ds: GraspDataset, rects: np.ndarray) -> dict:
-    ok = [grasp_success(rects[i], ds.target_rects(i)) for i in range(len(ds))]
-    return seen_unseen(ok, [s["category_split"] for s in ds.samples])
+def train_median_height(root) -> float:
+    """Median jaw height (pixels) of every ground-truth rectangle in the train shards (read
+    alone: the images are not loaded)."""
+    heights = []
+    for split, index, _ in shard_names(load_data_config(root)):
+        if split == "train":
+            with np.load(f"{root}/{split}-{index:04d}.npz") as z:
+                heights.append(z["rects"][:, 4])
+    return float(np.median(np.concatenate(heights)))
 
 
 def main() -> None:
@@ -45,9 +52,7 @@ def main() -> None:
     model = load_teacher(args.policy)
     cfg = model.cfg
     ds = GraspDataset(root, args.split, cfg.crop, cfg.map_scale, depth=cfg.depth)
-    train = GraspDataset(root, "train", cfg.crop, cfg.map_scale)
-    heights = np.concatenate([r[:, 4] for scene in train.object_rects for r in scene])
-    median_height = float(np.median(heights))
+    median_height = train_median_height(root)
     preds = predict_split(model, ds)
     opening = preds[:, 3]  # pixels
     result = {"policy": args.policy, "split": args.split, "shipped_ratio": cfg.height_ratio}

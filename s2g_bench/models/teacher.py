@@ -34,7 +34,8 @@ one network with one [CLS] for the students to distil (it scored below the pair:
 ``fusion_per_path`` (opt-in; needs ``two_stream``) each path has its own fusion over its own
 bottleneck, and the teacher's [CLS] (B, 768) is the two fusions' [CLS] side by side, each path
 injecting its own half: two readings of a name, trained as one network (an ensemble of two
-detectors that share only their batches; two RGB paths scored test H 0.499: README).
+detectors that share only their batches; two RGB paths scored test H 0.499 and 0.432 with
+two seeds: README).
 
 With ``sentence_query`` (opt-in) the fusion's first token, ALBEF's [CLS] query, is MiniLM's
 sentence embedding (the mean of its token features, the pooling all-MiniLM-L6-v2 was trained
