@@ -289,6 +289,7 @@ def test_training_resumes_where_it_stopped(tmp_path, mask_head, two_stream):
             val_limit=2,
             hflip=True,  # their draws, too, must repeat on resume
             vflip=True,
+            text_noise=0.5,
         )
 
     full = train_teacher(cfg(tmp_path / "a"), progress=False)
@@ -321,6 +322,24 @@ def test_training_resumes_where_it_stopped(tmp_path, mask_head, two_stream):
     other = dataclasses.replace(cfg(tmp_path / "b"), model=flipped)
     with pytest.raises(ConfigError, match="another config"):
         train_teacher(other, progress=False)
+
+
+def test_text_noise_is_shaped_like_the_token_features():
+    """``token_noise_factor``'s noise has the features' covariance; a bad level is refused."""
+    from s2g_bench.errors import ConfigError
+    from s2g_bench.train.teacher import TrainConfig, token_noise_factor, train_teacher
+
+    g = torch.Generator().manual_seed(0)
+    features = torch.randn(4000, 6, generator=g) * torch.tensor([3.0, 1.0, 0.5, 0.1, 0.0, 2.0])
+    features[:, 1] += 0.8 * features[:, 0]  # correlated, so a diagonal would be wrong
+    factor = token_noise_factor(features)
+    cov = torch.cov(features.T)
+    torch.testing.assert_close(factor @ factor.T, cov, atol=1e-4, rtol=1e-4)
+    draws = torch.randn(200_000, 6, generator=g) @ factor.T
+    torch.testing.assert_close(torch.cov(draws.T), cov, atol=0.05, rtol=0.05)
+    for bad in (-0.1, float("nan")):
+        with pytest.raises(ConfigError, match="text_noise"):
+            train_teacher(TrainConfig(data="unused", out="unused", text_noise=bad), progress=False)
 
 
 def test_camera_noise_evaluation_is_seeded(tmp_path):

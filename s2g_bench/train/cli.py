@@ -39,6 +39,7 @@ def _cmd_train(args: argparse.Namespace) -> int:
         hflip=args.hflip,
         vflip=args.vflip,
         mask_weight=args.mask_weight,
+        text_noise=args.text_noise,
     )
     last = train_teacher(cfg, progress=not args.quiet)
     if args.export:
@@ -142,6 +143,13 @@ def add_subcommands(sub: argparse._SubParsersAction) -> None:
         help="start the fusion's [CLS] query from MiniLM's mean-pooled sentence embedding",
     )
     p.add_argument("--mask-weight", type=float, default=1.0, help="weight of the mask loss")
+    p.add_argument(
+        "--text-noise",
+        type=float,
+        default=0.0,
+        help="Gaussian noise on the frozen MiniLM token features in training, its std this share "
+        "of the train tokens' own spread in every direction (0: none)",
+    )
     p.add_argument("--export", default=None, help="write the final weights and card here")
     p.add_argument("--quiet", action="store_true")
     p.set_defaults(func=_cmd_train)

@@ -47,6 +47,12 @@ class TrainConfig:
             independently from ``(seed, epoch, 1)`` (so ``hflip``'s draws are unchanged).
         mask_weight: Weight of the target-mask loss (:func:`mask_loss`; models with
             ``mask_head`` only).
+        text_noise: Gaussian noise on every real token of the frozen MiniLM features in
+            training (not in evaluation), shaped like the features themselves: its covariance
+            is ``text_noise**2`` times that of the train split's word tokens
+            (:func:`token_noise_factor`), so it blurs the directions in which names differ,
+            and the fusion must answer alike to nearby names rather than to each seen name's
+            exact vector. Drawn from ``(seed, epoch, 2)``. 0 adds none.
     """
 
     data: str
@@ -63,6 +69,7 @@ class TrainConfig:
     hflip: bool = False
     vflip: bool = False
     mask_weight: float = 1.0
+    text_noise: float = 0.0
 
     def to_json(self) -> dict[str, Any]:
         d = asdict(self)
@@ -71,7 +78,7 @@ class TrainConfig:
 
 
 # Training fields added after runs were stored, with the value those runs had.
-_OLD_DEFAULTS = {"hflip": False, "vflip": False, "mask_weight": 1.0}
+_OLD_DEFAULTS = {"hflip": False, "vflip": False, "mask_weight": 1.0, "text_noise": 0.0}
 
 POSITIVE_WEIGHT = 10.0  # weight of the quality map's positive pixels
 
@@ -123,6 +130,15 @@ def teacher_loss(
     return total / len(paths)
 
 
+def token_noise_factor(features: torch.Tensor) -> torch.Tensor:
+    """(D, D) ``L`` with ``L @ L.T`` the covariance of ``features`` (N, D): ``z @ L.T`` for
+    standard normal ``z`` (..., D) is noise shaped like the features' own spread."""
+    centred = features - features.mean(0)
+    cov = centred.T @ centred / max(1, features.shape[0] - 1)
+    values, vectors = torch.linalg.eigh(cov.double())
+    return (vectors * values.clamp(min=0).sqrt()).float()
+
+
 def _same_run(stored: dict[str, Any], cfg: TrainConfig) -> bool:
     """Whether a stored run's ``train_config`` is ``cfg`` (the run folder may have moved)."""
     now = json.loads(json.dumps(cfg.to_json()))  # as stored: tuples become lists
@@ -146,6 +162,8 @@ def train_teacher(cfg: TrainConfig, progress: bool = True) -> Path:
 
     if cfg.epochs < 1:
         raise ConfigError(f"epochs must be >= 1, got {cfg.epochs}")
+    if not (math.isfinite(cfg.text_noise) and cfg.text_noise >= 0):
+        raise ConfigError(f"text_noise must be a finite number >= 0, got {cfg.text_noise}")
     torch.set_num_threads(cfg.threads)
     out = Path(cfg.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -169,6 +187,12 @@ def train_teacher(cfg: TrainConfig, progress: bool = True) -> Path:
     train = GraspDataset(cfg.data, "train", m.crop, m.map_scale, cfg.train_limit, m.depth)
     val = GraspDataset(cfg.data, "val", m.crop, m.map_scale, cfg.val_limit, m.depth)
     model.text_tokens(sorted({s["instruction"] for s in train.samples + val.samples}))  # warm cache
+    if cfg.text_noise > 0 and cfg.model.use_language:
+        tokens, mask = model.text_tokens(sorted({s["instruction"] for s in train.samples}))
+        words = mask.clone()
+        words[:, 0] = False  # [CLS] and [SEP] sit apart from the words; their spread is not names'
+        words[torch.arange(len(mask)), mask.sum(1) - 1] = False
+        noise_factor = cfg.text_noise * token_noise_factor(tokens[words])
     steps_per_epoch = len(list(make_loader(train, cfg.batch_size, 0).batch_sampler))
     total = steps_per_epoch * cfg.epochs
     for epoch in range(start, cfg.epochs):
@@ -176,6 +200,9 @@ def train_teacher(cfg: TrainConfig, progress: bool = True) -> Path:
         loader = make_loader(train, cfg.batch_size, seed=cfg.seed * 1000 + epoch)
         flips = np.random.default_rng([cfg.seed, epoch])
         vflips = np.random.default_rng([cfg.seed, epoch, 1])
+        noise = torch.Generator().manual_seed(
+            int(np.random.default_rng([cfg.seed, epoch, 2]).integers(2**62))
+        )
         t0, losses = time.time(), []
         bar = tqdm(loader, desc=f"epoch {epoch + 1}/{cfg.epochs}", disable=not progress)
         for k, batch in enumerate(bar):
@@ -193,6 +220,9 @@ def train_teacher(cfg: TrainConfig, progress: bool = True) -> Path:
                 )
                 masks = mirror_masks(masks, batch["image_index"], flip, vertical=True)
             tokens, mask = model.text_tokens(batch["instructions"])
+            if cfg.text_noise > 0 and cfg.model.use_language:
+                draw = torch.randn(tokens.shape, generator=noise) @ noise_factor.T
+                tokens = tokens + draw * mask[..., None]
             out_ = model(images, tokens, mask, image_index=batch["image_index"])
             loss = teacher_loss(out_, maps, masks, cfg.mask_weight)
             optimizer.zero_grad(set_to_none=True)
