@@ -18,6 +18,8 @@ from s2g_bench.student.train import kd_lambda, kd_loss, query_loss
 SMALL = TeacherConfig(widths=(4, 8, 8, 16))
 # Two RGB paths, each its own fusion: the [CLS] (B, 768) is theirs side by side.
 PAIR = TeacherConfig(widths=(4, 8, 8, 16), two_stream=True, fusion_per_path=True)
+# The target mask scored as the cosine of text-free pixel embeddings and the [CLS].
+SIMILARITY = TeacherConfig(widths=(4, 8, 8, 16), mask_head=True, mask_similarity=True)
 
 
 def _images(n: int = 2, seed: int = 0) -> torch.Tensor:
@@ -84,7 +86,9 @@ def test_stem_on_subbands_equals_rgb_stem_without_hh():
     torch.testing.assert_close(sub, rgb)
 
 
-@pytest.mark.parametrize("cfg", [SMALL, PAIR], ids=["one-path", "path-pair"])
+@pytest.mark.parametrize(
+    "cfg", [SMALL, PAIR, SIMILARITY], ids=["one-path", "path-pair", "mask-similarity"]
+)
 def test_rgb_student_with_identity_projector_is_the_teacher(cfg):
     teacher = _teacher(cfg)
     student = Student.from_teacher(teacher, StudentConfig(use_dwt=False)).eval()

@@ -189,6 +189,35 @@ def test_fusion_per_path_gives_each_path_its_own_half_of_the_cls():
     assert model.fusion.image_proj.weight.grad.abs().sum() > 0
 
 
+def test_mask_similarity_scores_text_free_pixels_against_the_cls():
+    """``mask_similarity``: the mask logits are ``scale * cosine + bias`` between pixel
+    embeddings the [CLS] never touches and the [CLS]'s projection; it needs a mask head."""
+    from s2g_bench.errors import ConfigError
+
+    with pytest.raises(ConfigError, match="mask_similarity"):
+        TeacherConfig(mask_similarity=True)
+    with pytest.raises(ConfigError, match="mask_similarity"):
+        TeacherConfig(mask_head=True, mask_similarity=True, two_stream=True)
+    assert TeacherConfig.from_json({"mask_head": True}).mask_similarity is False
+    torch.manual_seed(0)
+    cfg = TeacherConfig(widths=(4, 8, 8, 16), mask_head=True, mask_similarity=True)
+    teacher = Teacher(cfg).eval()
+    assert teacher.head.out.out_channels == 4  # the mask comes from the similarity instead
+    images = torch.randint(0, 256, (1, 3, 224, 224), dtype=torch.uint8)
+    cls = torch.randn(3, 384)
+    with torch.no_grad():
+        out = teacher(images.expand(3, -1, -1, -1), cls=cls)
+        sim = teacher.similarity
+        bound = float(sim.log_scale.exp() + sim.bias.abs())
+        assert out["mask"].shape == (3, 80, 112) and out["mask"].abs().max() <= bound + 1e-5
+        # The same text direction at another length gives the same mask: a cosine.
+        sim.text.bias.zero_()
+        a = teacher(images, cls=cls[:1])["mask"]
+        b = teacher(images, cls=4.0 * cls[:1])["mask"]
+        torch.testing.assert_close(a, b)
+        assert not torch.allclose(out["mask"][0], out["mask"][1])  # and the text moves it
+
+
 def test_sentence_query_starts_from_minilms_sentence_embedding():
     """``sentence_query``: the first token is the mean of the text's real tokens (padding
     excluded), the rest unchanged; older cards read False."""

@@ -88,6 +88,10 @@ class TeacherConfig:
         sentence_query: The text's first token is MiniLM's mean-pooled sentence embedding.
         fusion_per_path: Each image path its own fusion; the [CLS] is theirs side by side
             (``cls_dim`` 768). Needs ``two_stream``.
+        mask_similarity: The target mask's logits are the scaled cosine between a pixel
+            embedding of the encoder's features (no text reaches them) and a projection of the
+            [CLS], as LSeg scores pixels against a label's embedding, in place of the grasp
+            head's fifth channel. Needs ``mask_head``; one image path.
     """
 
     widths: tuple[int, ...] = (16, 32, 64, 128)
@@ -102,8 +106,14 @@ class TeacherConfig:
     two_stream: bool = False
     sentence_query: bool = False
     fusion_per_path: bool = False
+    mask_similarity: bool = False
 
     def __post_init__(self) -> None:
+        if self.mask_similarity and (not self.mask_head or self.two_stream):
+            raise ConfigError(
+                "mask_similarity replaces the mask head's logits: it needs "
+                "mask_head and one image path"
+            )
         if self.fusion_per_path and not self.two_stream:
             raise ConfigError("fusion_per_path gives each image path a fusion: it needs two_stream")
         if len(self.widths) != 4 or min(self.widths) < 4:
@@ -117,7 +127,12 @@ class TeacherConfig:
     @classmethod
     def from_json(cls, d: dict) -> TeacherConfig:
         old = {"decoder_film": False, "mask_head": False, "depth": False}
-        new = {"two_stream": False, "sentence_query": False, "fusion_per_path": False}
+        new = {
+            "two_stream": False,
+            "sentence_query": False,
+            "fusion_per_path": False,
+            "mask_similarity": False,
+        }
         d = {**old, **new, **d}  # older cards
         return cls(**{k: tuple(v) if isinstance(v, list) else v for k, v in d.items()})
 
@@ -145,6 +160,8 @@ class Teacher(nn.Module):
         self.film, self.inject, self.decoder, self.decoder_film, self.head = _decoding(cfg)
         if cfg.two_stream:
             self.rgb_path = ImagePath(cfg, 3)
+        if cfg.mask_similarity:
+            self.similarity = MaskSimilarity(cfg.widths, TOKEN_DIM)
 
     # --- pieces -------------------------------------------------------------------------------
     @property
@@ -255,6 +272,7 @@ class Teacher(nn.Module):
                 feats[4 * i : 4 * i + 4],
                 cls[:, TOKEN_DIM * i : TOKEN_DIM * (i + 1)] if per_path else cls,
                 self.cfg.mask_head,
+                getattr(path, "similarity", None),
             )
             for i, path in enumerate(self.paths)
         ]
@@ -337,18 +355,56 @@ def _decoding(cfg: TeacherConfig) -> tuple[nn.Module, ...]:
     for stage_film in decoder_film:
         nn.init.zeros_(stage_film.weight)
         nn.init.zeros_(stage_film.bias)
-    head = GraspHead(cfg.widths[1], 5 if cfg.mask_head else 4)
+    head = GraspHead(cfg.widths[1], 5 if cfg.mask_head and not cfg.mask_similarity else 4)
     return film, inject, decoder, decoder_film, head
 
 
+class MaskSimilarity(nn.Module):
+    """Target-mask logits as the scaled cosine between each pixel's embedding and the [CLS]'s
+    (``mask_similarity``): the words choose pixels only through one dot product with
+    image features they never modulated, so a name between two seen ones selects what those
+    select, alike.
+
+    Args:
+        widths: The encoder's four stage widths; the last two are embedded at 1/8.
+        cls_dim: Width of the [CLS].
+        dim: Embedding width.
+    """
+
+    def __init__(self, widths: tuple[int, ...], cls_dim: int, dim: int = 64) -> None:
+        super().__init__()
+        # 1x1 at 1/8: a 3x3 at 1/4 over three stages doubled a training step's time.
+        self.pixel = nn.Sequential(conv_bn(sum(widths[2:]), dim, k=1), nn.Conv2d(dim, dim, 1))
+        self.text = nn.Linear(cls_dim, dim)
+        self.log_scale = nn.Parameter(torch.tensor(float(np.log(10.0))))
+        self.bias = nn.Parameter(torch.zeros(()))
+
+    def forward(self, feats: list[torch.Tensor], cls: torch.Tensor) -> torch.Tensor:
+        """(B, h/4, w/4) logits from encoder features [H/2, H/4, H/8, H/16] and cls (B, D),
+        scored at 1/8 and upsampled."""
+        stack = [feats[2], F.interpolate(feats[3], size=feats[2].shape[-2:], mode="nearest")]
+        pixel = F.normalize(self.pixel(torch.cat(stack, dim=1)), dim=1)  # (B, dim, h/8, w/8)
+        text = F.normalize(self.text(cls), dim=1)  # (B, dim)
+        logits = self.log_scale.exp() * torch.einsum("bchw,bc->bhw", pixel, text) + self.bias
+        size = feats[1].shape[-2:]
+        return F.interpolate(logits[:, None], size=size, mode="bilinear", align_corners=False)[:, 0]
+
+
 def _decode(
-    path: nn.Module, feats: list[torch.Tensor], cls: torch.Tensor, mask_head: bool
+    path: nn.Module,
+    feats: list[torch.Tensor],
+    cls: torch.Tensor,
+    mask_head: bool,
+    similarity: MaskSimilarity | None = None,
 ) -> tuple[torch.Tensor, torch.Tensor | None]:
     """One path's maps (B, 4, h/2, w/2), the quality gated by the target mask with
-    ``mask_head``, and the mask's logits (B, h/2, w/2) (None without it)."""
+    ``mask_head``, and the mask's logits (B, h/2, w/2) (None without it); ``similarity``
+    gives those logits in place of the head's fifth channel."""
     bottleneck = path.inject(_film(path.film, feats[-1], cls))
     films = [lambda x, f=f: _film(f, x, cls) for f in path.decoder_film]
     maps = path.head(path.decoder(bottleneck, feats[:-1], films or None))  # (B, 4|5, h/4, w/4)
+    if similarity is not None:
+        maps = torch.cat([maps, similarity(feats, cls)[:, None]], dim=1)
     maps = F.interpolate(maps, scale_factor=2.0, mode="bilinear", align_corners=False)
     if not mask_head:
         return maps, None

@@ -25,6 +25,7 @@ def _cmd_train(args: argparse.Namespace) -> int:
         two_stream=args.two_stream or args.fusion_per_path,
         fusion_per_path=args.fusion_per_path,
         sentence_query=args.sentence_query,
+        mask_similarity=args.mask_similarity,
     )
     cfg = TrainConfig(
         data=str(args.data),
@@ -141,6 +142,12 @@ def add_subcommands(sub: argparse._SubParsersAction) -> None:
         "--sentence-query",
         action="store_true",
         help="start the fusion's [CLS] query from MiniLM's mean-pooled sentence embedding",
+    )
+    p.add_argument(
+        "--mask-similarity",
+        action="store_true",
+        help="with --mask-head: the mask's logits are the cosine of text-free pixel embeddings "
+        "and the [CLS] (LSeg-style) instead of a head channel",
     )
     p.add_argument("--mask-weight", type=float, default=1.0, help="weight of the mask loss")
     p.add_argument(
