@@ -43,6 +43,11 @@ with) in place of BERT's [CLS] token, which that training never used, so that an
 object's name would start the query near the seen names MiniLM finds alike (it scored worse on
 the test split: README).
 
+With ``mask_similarity`` (opt-in; needs ``mask_head``) the target mask's logits are not a head
+channel but the scaled cosine between a pixel embedding of the encoder's features, which no text
+reaches, and a projection of the [CLS] (:class:`MaskSimilarity`), as LSeg scores pixels against
+a label's embedding: the words choose pixels through one dot product (README).
+
 Typical use::
 
     model = Teacher(TeacherConfig())
