@@ -366,9 +366,8 @@ def _decoding(cfg: TeacherConfig) -> tuple[nn.Module, ...]:
 
 class MaskSimilarity(nn.Module):
     """Target-mask logits as the scaled cosine between each pixel's embedding and the [CLS]'s
-    (``mask_similarity``): the words choose pixels only through one dot product with
-    image features they never modulated, so a name between two seen ones selects what those
-    select, alike.
+    (``mask_similarity``): the words choose pixels only through one dot product with image
+    features they never modulated (it scored worse on unseen names than the head: README).
 
     Args:
         widths: The encoder's four stage widths; the last two are embedded at 1/8.
@@ -378,7 +377,7 @@ class MaskSimilarity(nn.Module):
 
     def __init__(self, widths: tuple[int, ...], cls_dim: int, dim: int = 64) -> None:
         super().__init__()
-        # 1x1 at 1/8: a 3x3 at 1/4 over three stages doubled a training step's time.
+        # 1x1 at 1/8: a 3x3 at 1/4 over three stages more than doubled a training step's time.
         self.pixel = nn.Sequential(conv_bn(sum(widths[2:]), dim, k=1), nn.Conv2d(dim, dim, 1))
         self.text = nn.Linear(cls_dim, dim)
         self.log_scale = nn.Parameter(torch.tensor(float(np.log(10.0))))

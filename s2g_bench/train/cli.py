@@ -155,7 +155,7 @@ def add_subcommands(sub: argparse._SubParsersAction) -> None:
         type=float,
         default=0.0,
         help="Gaussian noise on the frozen MiniLM token features in training, its std this share "
-        "of the train tokens' own spread in every direction (0: none)",
+        "of the train split's word tokens' own spread in every direction (0: none)",
     )
     p.add_argument("--export", default=None, help="write the final weights and card here")
     p.add_argument("--quiet", action="store_true")

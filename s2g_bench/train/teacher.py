@@ -52,7 +52,8 @@ class TrainConfig:
             is ``text_noise**2`` times that of the train split's word tokens
             (:func:`token_noise_factor`), so it blurs the directions in which names differ,
             and the fusion must answer alike to nearby names rather than to each seen name's
-            exact vector. Drawn from ``(seed, epoch, 2)``. 0 adds none.
+            exact vector. Drawn from ``(seed, epoch, 2)``. 0 adds none, and so does a model
+            without language.
     """
 
     data: str
