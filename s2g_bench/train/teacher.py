@@ -134,9 +134,7 @@ def teacher_loss(
 def token_noise_factor(features: torch.Tensor) -> torch.Tensor:
     """(D, D) ``L`` with ``L @ L.T`` the covariance of ``features`` (N, D): ``z @ L.T`` for
     standard normal ``z`` (..., D) is noise shaped like the features' own spread."""
-    centred = features - features.mean(0)
-    cov = centred.T @ centred / max(1, features.shape[0] - 1)
-    values, vectors = torch.linalg.eigh(cov.double())
+    values, vectors = torch.linalg.eigh(torch.cov(features.T).double())
     return (vectors * values.clamp(min=0).sqrt()).float()
 
 
