@@ -41,6 +41,8 @@ def _cmd_train(args: argparse.Namespace) -> int:
         vflip=args.vflip,
         mask_weight=args.mask_weight,
         text_noise=args.text_noise,
+        distill_from=tuple(args.distill_from),
+        distill_weight=args.distill_weight,
     )
     last = train_teacher(cfg, progress=not args.quiet)
     if args.export:
@@ -156,6 +158,17 @@ def add_subcommands(sub: argparse._SubParsersAction) -> None:
         default=0.0,
         help="Gaussian noise on the frozen MiniLM token features in training, its std this share "
         "of the train split's word tokens' own spread in every direction (0: none)",
+    )
+    p.add_argument(
+        "--distill-from",
+        nargs="+",
+        default=[],
+        metavar="TEACHER",
+        help="also match the mean maps of these trained teachers (policy names or checkpoint "
+        "JSONs) on the train split",
+    )
+    p.add_argument(
+        "--distill-weight", type=float, default=1.0, help="weight of that distillation loss"
     )
     p.add_argument("--export", default=None, help="write the final weights and card here")
     p.add_argument("--quiet", action="store_true")

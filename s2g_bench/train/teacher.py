@@ -18,11 +18,12 @@ from typing import Any
 import numpy as np
 import torch
 
-from s2g_bench.data.augment import mirror_batch, mirror_masks
+from s2g_bench.data.augment import mirror_batch, mirror_grasp_maps, mirror_masks
 from s2g_bench.data.dataset import GraspDataset, make_loader
 from s2g_bench.errors import ConfigError
 from s2g_bench.models.teacher import Teacher, TeacherConfig
 from s2g_bench.train.checkpoint import latest_checkpoint, load_checkpoint, save_checkpoint
+from s2g_bench.train.distill import check_members, distill_loss, ensemble_targets
 
 
 @dataclass(frozen=True)
@@ -54,6 +55,10 @@ class TrainConfig:
             and the fusion must answer alike to nearby names rather than to each seen name's
             exact vector. Drawn from ``(seed, epoch, 2)``. 0 adds none, and so does a model
             without language.
+        distill_from: Trained teachers (policy names or folders, or checkpoint JSONs) whose
+            mean maps on the train split the model also learns to match
+            (:mod:`s2g_bench.train.distill`); empty: the ground truth alone.
+        distill_weight: Weight of that distillation loss beside the ground truth's.
     """
 
     data: str
@@ -71,6 +76,8 @@ class TrainConfig:
     vflip: bool = False
     mask_weight: float = 1.0
     text_noise: float = 0.0
+    distill_from: tuple[str, ...] = ()
+    distill_weight: float = 1.0
 
     def to_json(self) -> dict[str, Any]:
         d = asdict(self)
@@ -79,7 +86,14 @@ class TrainConfig:
 
 
 # Training fields added after runs were stored, with the value those runs had.
-_OLD_DEFAULTS = {"hflip": False, "vflip": False, "mask_weight": 1.0, "text_noise": 0.0}
+_OLD_DEFAULTS = {
+    "hflip": False,
+    "vflip": False,
+    "mask_weight": 1.0,
+    "text_noise": 0.0,
+    "distill_from": [],
+    "distill_weight": 1.0,
+}
 
 POSITIVE_WEIGHT = 10.0  # weight of the quality map's positive pixels
 
@@ -155,6 +169,16 @@ def _lr_at(step: int, total: int, peak: float) -> float:
     return 0.5 * peak * (1 + math.cos(math.pi * (step - warm) / max(1, total - warm)))
 
 
+def _distill_targets(cfg: TrainConfig, model: Teacher) -> torch.Tensor:
+    """The ``distill_from`` teachers' mean maps on the train split (N, 5, h, w), after checking
+    that they can teach ``model``."""
+    from s2g_bench.train.policy import load_teacher
+
+    members = [load_teacher(name) for name in cfg.distill_from]
+    check_members(model, members)
+    return ensemble_targets(members, cfg.data, "train", cfg.train_limit)
+
+
 def train_teacher(cfg: TrainConfig, progress: bool = True) -> Path:
     """Trains (or resumes) a teacher; returns the newest checkpoint's JSON path."""
     from tqdm import tqdm
@@ -163,6 +187,8 @@ def train_teacher(cfg: TrainConfig, progress: bool = True) -> Path:
         raise ConfigError(f"epochs must be >= 1, got {cfg.epochs}")
     if not (math.isfinite(cfg.text_noise) and cfg.text_noise >= 0):
         raise ConfigError(f"text_noise must be a finite number >= 0, got {cfg.text_noise}")
+    if not (math.isfinite(cfg.distill_weight) and cfg.distill_weight >= 0):
+        raise ConfigError(f"distill_weight must be a finite number >= 0, got {cfg.distill_weight}")
     torch.set_num_threads(cfg.threads)
     out = Path(cfg.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -192,6 +218,7 @@ def train_teacher(cfg: TrainConfig, progress: bool = True) -> Path:
         words[:, 0] = False  # [CLS] and [SEP] sit apart from the words; their spread is not names'
         words[torch.arange(len(mask)), mask.sum(1) - 1] = False
         noise_factor = cfg.text_noise * token_noise_factor(tokens[words])
+    distill_targets = _distill_targets(cfg, model) if cfg.distill_from else None
     steps_per_epoch = len(list(make_loader(train, cfg.batch_size, 0).batch_sampler))
     total = steps_per_epoch * cfg.epochs
     for epoch in range(start, cfg.epochs):
@@ -208,10 +235,19 @@ def train_teacher(cfg: TrainConfig, progress: bool = True) -> Path:
             for group in optimizer.param_groups:
                 group["lr"] = _lr_at(epoch * steps_per_epoch + k, total, cfg.lr)
             images, maps, masks = batch["images"], batch["maps"], batch["target_masks"]
+            soft = None if distill_targets is None else distill_targets[batch["index"]]
             if cfg.hflip:
                 flip = flips.random(len(images)) < 0.5
                 images, maps = mirror_batch(images, maps, batch["image_index"], flip, train.crop)
                 masks = mirror_masks(masks, batch["image_index"], flip)
+                if soft is not None:
+                    soft = torch.cat(
+                        [
+                            mirror_grasp_maps(soft[:, :4], batch["image_index"], flip),
+                            mirror_masks(soft[:, 4:], batch["image_index"], flip),
+                        ],
+                        dim=1,
+                    )
             if cfg.vflip:
                 flip = vflips.random(len(images)) < 0.5
                 images, maps = mirror_batch(
@@ -224,6 +260,8 @@ def train_teacher(cfg: TrainConfig, progress: bool = True) -> Path:
                 tokens = tokens + draw * mask[..., None]
             out_ = model(images, tokens, mask, image_index=batch["image_index"])
             loss = teacher_loss(out_, maps, masks, cfg.mask_weight)
+            if soft is not None:
+                loss = loss + cfg.distill_weight * distill_loss(out_, soft, maps)
             optimizer.zero_grad(set_to_none=True)
             loss.backward()
             optimizer.step()

@@ -1,0 +1,146 @@
+"""Distilling trained teachers into a new one: the targets, the loss, the checks, a run."""
+
+import dataclasses
+import json
+
+import pytest
+import torch
+
+from s2g_bench.errors import ConfigError
+from s2g_bench.models.teacher import Teacher, TeacherConfig
+from s2g_bench.train.distill import check_members, distill_loss, ensemble_targets
+
+SMALL = TeacherConfig(widths=(4, 8, 8, 16), mask_head=True)
+
+
+@pytest.fixture(scope="module")
+def tiny_data(tmp_path_factory):
+    from s2g_bench.data.generate import DataConfig, generate
+
+    data = tmp_path_factory.mktemp("distill") / "data"
+    generate(
+        data,
+        DataConfig(samples={"train": 6, "val": 2, "test": 2}, samples_per_shard=6),
+        progress=False,
+    )
+    return data
+
+
+def _member(seed: int, **fields) -> Teacher:
+    torch.manual_seed(seed)
+    return Teacher(dataclasses.replace(SMALL, **fields)).eval()
+
+
+def test_ensemble_targets_are_the_members_mean_in_sample_order(tiny_data):
+    from s2g_bench.data.dataset import GraspDataset
+
+    a, b = _member(0), _member(1, depth=True)  # an RGB and an RGB-D member
+    both = ensemble_targets([a, b], str(tiny_data), "train")
+    ds = GraspDataset(tiny_data, "train", SMALL.crop, SMALL.map_scale)
+    assert both.shape == (len(ds), 5, 80, 112) and both.dtype == torch.float16
+    expected = []
+    for member in (a, b):
+        member_ds = GraspDataset(
+            tiny_data, "train", SMALL.crop, SMALL.map_scale, depth=member.cfg.depth
+        )
+        rows = []
+        for i in range(len(member_ds)):
+            item = member_ds[i]
+            tokens, mask = member.text_tokens([item["instruction"]])
+            with torch.no_grad():
+                out = member(item["image"][None], tokens, mask)
+            rows.append(torch.cat([out["maps"], torch.sigmoid(out["mask"])[:, None]], 1))
+        expected.append(torch.cat(rows))
+    mean = (expected[0] + expected[1]) / 2
+    torch.testing.assert_close(both.float(), mean, atol=2e-3, rtol=2e-3)  # float16's step
+    alone = ensemble_targets([a, a], str(tiny_data), "train", limit=3)
+    torch.testing.assert_close(alone.float(), expected[0][:3], atol=2e-3, rtol=2e-3)
+
+
+def test_distill_loss_is_least_at_the_targets():
+    g = torch.Generator().manual_seed(0)
+    targets = torch.rand(2, 5, 8, 8, generator=g)
+    targets[:, 1:3] = targets[:, 1:3] * 2 - 1
+    maps = torch.zeros(2, 4, 8, 8)
+    maps[:, 0, 3, 3] = 1.0
+
+    def loss(pred_maps, logits):
+        out = {"maps": pred_maps.requires_grad_(), "mask": logits.requires_grad_()}
+        value = distill_loss(out, targets.half(), maps)
+        value.backward()
+        return value, out
+
+    exact, out = loss(targets[:, :4].half().float(), torch.logit(targets[:, 4].half().float()))
+    for tensor in out.values():  # a minimum: no gradient anywhere
+        assert tensor.grad.abs().max() < 1e-5
+    off, _ = loss(targets[:, :4] + 0.1, torch.logit(targets[:, 4]) + 0.5)
+    assert off > exact
+    # Without a mask head only the maps are matched.
+    plain = distill_loss({"maps": targets[:, :4].half().float()}, targets.half(), maps)
+    assert plain.abs() < 1e-6
+
+
+def test_members_must_fit_the_student():
+    student = _member(0)
+    check_members(student, [_member(1), _member(2, depth=True)])
+    with pytest.raises(ConfigError, match="at least one"):
+        check_members(student, [])
+    with pytest.raises(ConfigError, match="no-language"):
+        check_members(_member(0, use_language=False, decoder_film=False), [_member(1)])
+    with pytest.raises(ConfigError, match="crop"):
+        check_members(student, [_member(1, crop=(0, 0, 224, 224))])
+    with pytest.raises(ConfigError, match="no language path"):
+        check_members(student, [_member(1, use_language=False, decoder_film=False)])
+    with pytest.raises(ConfigError, match="mask head"):
+        check_members(student, [_member(1, mask_head=False)])
+
+
+def test_training_distils_a_checkpoint_and_resumes(tiny_data, tmp_path):
+    """A run distilling a trained checkpoint trains, records its teachers in the config, and a
+    run killed after its first epoch ends with the uninterrupted run's weights."""
+    import shutil
+
+    from safetensors.torch import load_file
+
+    from s2g_bench.train.teacher import TrainConfig, train_teacher
+
+    def cfg(out, **fields):
+        return TrainConfig(
+            data=str(tiny_data),
+            out=str(out),
+            model=SMALL,
+            epochs=1,
+            batch_size=4,
+            threads=1,
+            val_limit=2,
+            hflip=True,
+            **fields,
+        )
+
+    member = train_teacher(cfg(tmp_path / "member"), progress=False)
+    student = dataclasses.replace(cfg(tmp_path / "a"), epochs=2, distill_from=(str(member),))
+    full = train_teacher(student, progress=False)
+    record = json.loads(full.read_text())
+    assert record["train_config"]["distill_from"] == [str(member)]
+    assert all(torch.isfinite(torch.tensor(h["train_loss"])) for h in record["history"])
+    (tmp_path / "b").mkdir()
+    for name in ("ckpt-000.json", "ckpt-000.safetensors"):
+        shutil.copy(tmp_path / "a" / name, tmp_path / "b" / name)
+    resumed = train_teacher(dataclasses.replace(student, out=str(tmp_path / "b")), progress=False)
+    a, b = (load_file(str(p.with_suffix(".safetensors"))) for p in (full, resumed))
+    for key in a:
+        if key.startswith("model."):
+            torch.testing.assert_close(a[key], b[key])
+    # Distilling changes what is learnt, and a bad weight or a no-language student is refused.
+    plain = train_teacher(
+        dataclasses.replace(student, out=str(tmp_path / "c"), distill_from=()), progress=False
+    )
+    c = load_file(str(plain.with_suffix(".safetensors")))
+    assert any(not torch.equal(a[k], c[k]) for k in a if k.startswith("model."))
+    with pytest.raises(ConfigError, match="distill_weight"):
+        train_teacher(dataclasses.replace(student, distill_weight=-1.0), progress=False)
+    ablation = dataclasses.replace(SMALL, use_language=False, decoder_film=False)
+    with pytest.raises(ConfigError, match="no-language"):
+        train_teacher(
+            dataclasses.replace(student, out=str(tmp_path / "d"), model=ablation), progress=False
+        )
