@@ -8,7 +8,14 @@ import torch
 
 from s2g_bench.errors import ConfigError
 from s2g_bench.models.teacher import Teacher, TeacherConfig
-from s2g_bench.train.distill import check_members, distill_loss, ensemble_targets
+from s2g_bench.train.distill import (
+    benchmark_words,
+    check_members,
+    distill_loss,
+    ensemble_targets,
+    novel_instructions,
+    novel_words,
+)
 
 SMALL = TeacherConfig(widths=(4, 8, 8, 16), mask_head=True)
 
@@ -55,6 +62,34 @@ def test_ensemble_targets_are_the_members_mean_in_sample_order(tiny_data):
     torch.testing.assert_close(both.float(), mean, atol=2e-3, rtol=2e-3)  # float16's step
     alone = ensemble_targets([a, a], str(tiny_data), "train", limit=3)
     torch.testing.assert_close(alone.float(), expected[0][:3], atol=2e-3, rtol=2e-3)
+    # Asked other texts, the members answer those.
+    texts = ["grasp the lantern"] * 3
+    asked = ensemble_targets([a], str(tiny_data), "train", limit=3, instructions=texts)
+    item = ds[1]
+    tokens, mask = a.text_tokens(texts[:1])
+    with torch.no_grad():
+        out = a(item["image"][None], tokens, mask)
+    torch.testing.assert_close(asked[1, :4].float(), out["maps"][0], atol=2e-3, rtol=2e-3)
+    with pytest.raises(ConfigError, match="2 instructions for 3 samples"):
+        ensemble_targets([a], str(tiny_data), "train", limit=3, instructions=texts[:2])
+
+
+def test_novel_words_name_nothing_in_the_benchmark():
+    from s2g_bench.sim.objects.library import categories, category_info
+
+    excluded = benchmark_words(["grasp the mug by its handle"])
+    unseen = category_info(categories("unseen")[0])
+    for word in ("grasp", "handle", *unseen.display_name.split(), *unseen.synonyms[:1]):
+        assert word.split()[0] in excluded
+    words = novel_words(excluded)
+    assert len(words) > 10_000 and len(set(words)) == len(words)
+    assert not {w for w in words if w in excluded or w.rstrip("s") in excluded}
+    assert all(w.isalpha() and w.islower() and 4 <= len(w) <= 12 for w in words)
+    texts = novel_instructions(50, words, seed=3)
+    assert texts == novel_instructions(50, words, seed=3) != novel_instructions(50, words, 4)
+    assert all(t.startswith("grasp the ") and t[10:] in words for t in texts)
+    with pytest.raises(ConfigError, match="no novel words"):
+        novel_instructions(1, [], seed=0)
 
 
 def test_distill_loss_is_least_at_the_targets():
@@ -95,9 +130,11 @@ def test_members_must_fit_the_student():
         check_members(student, [_member(1, mask_head=False)])
 
 
-def test_training_distils_a_checkpoint_and_resumes(tiny_data, tmp_path):
-    """A run distilling a trained checkpoint trains, records its teachers in the config, and a
-    run killed after its first epoch ends with the uninterrupted run's weights."""
+@pytest.mark.parametrize("novel", [0.0, 0.5])
+def test_training_distils_a_checkpoint_and_resumes(tiny_data, tmp_path, novel):
+    """A run distilling a trained checkpoint (asking about novel words, or not) trains, records
+    its teachers in the config, and a run killed after its first epoch ends with the
+    uninterrupted run's weights."""
     import shutil
 
     from safetensors.torch import load_file
@@ -118,7 +155,9 @@ def test_training_distils_a_checkpoint_and_resumes(tiny_data, tmp_path):
         )
 
     member = train_teacher(cfg(tmp_path / "member"), progress=False)
-    student = dataclasses.replace(cfg(tmp_path / "a"), epochs=2, distill_from=(str(member),))
+    student = dataclasses.replace(
+        cfg(tmp_path / "a"), epochs=2, distill_from=(str(member),), distill_novel=novel
+    )
     full = train_teacher(student, progress=False)
     record = json.loads(full.read_text())
     assert record["train_config"]["distill_from"] == [str(member)]
@@ -133,12 +172,19 @@ def test_training_distils_a_checkpoint_and_resumes(tiny_data, tmp_path):
             torch.testing.assert_close(a[key], b[key])
     # Distilling changes what is learnt, and a bad weight or a no-language student is refused.
     plain = train_teacher(
-        dataclasses.replace(student, out=str(tmp_path / "c"), distill_from=()), progress=False
+        dataclasses.replace(student, out=str(tmp_path / "c"), distill_from=(), distill_novel=0.0),
+        progress=False,
     )
     c = load_file(str(plain.with_suffix(".safetensors")))
     assert any(not torch.equal(a[k], c[k]) for k in a if k.startswith("model."))
     with pytest.raises(ConfigError, match="distill_weight"):
         train_teacher(dataclasses.replace(student, distill_weight=-1.0), progress=False)
+    with pytest.raises(ConfigError, match="distill_novel must be"):
+        train_teacher(dataclasses.replace(student, distill_novel=1.5), progress=False)
+    with pytest.raises(ConfigError, match="needs teachers"):
+        train_teacher(
+            dataclasses.replace(student, distill_from=(), distill_novel=0.5), progress=False
+        )
     ablation = dataclasses.replace(SMALL, use_language=False, decoder_film=False)
     with pytest.raises(ConfigError, match="no-language"):
         train_teacher(

@@ -43,6 +43,7 @@ def _cmd_train(args: argparse.Namespace) -> int:
         text_noise=args.text_noise,
         distill_from=tuple(args.distill_from),
         distill_weight=args.distill_weight,
+        distill_novel=args.distill_novel,
     )
     last = train_teacher(cfg, progress=not args.quiet)
     if args.export:
@@ -169,6 +170,14 @@ def add_subcommands(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument(
         "--distill-weight", type=float, default=1.0, help="weight of that distillation loss"
+    )
+    p.add_argument(
+        "--distill-novel",
+        type=float,
+        default=0.0,
+        metavar="SHARE",
+        help="share of training samples asked about a word naming no category instead, "
+        "trained toward the --distill-from teachers' maps for it",
     )
     p.add_argument("--export", default=None, help="write the final weights and card here")
     p.add_argument("--quiet", action="store_true")

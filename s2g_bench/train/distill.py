@@ -10,12 +10,20 @@ each *other* object looks like the one named, which the dataset's one-hot masks 
 :func:`ensemble_targets` computes the members' mean maps once, before training, on the clean,
 unmirrored train images; a mirrored training scene gets them mirrored
 (:func:`~s2g_bench.data.augment.mirror_grasp_maps`), since the commands never name sides.
+
+On the train split every name is a seen one, and the average's lead was on unseen names. With
+``distill_novel`` (:func:`novel_instructions`) a share of the training samples is also asked
+about a word from MiniLM's vocabulary that names no category of the benchmark, seen or unseen,
+and trained toward how the members read that word on that scene: their reading of names they
+were never taught, which is what the average did better.
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+import re
+from collections.abc import Iterable, Sequence
 
+import numpy as np
 import torch
 import torch.nn.functional as F
 
@@ -43,9 +51,49 @@ def check_members(student: Teacher, members: Sequence[Teacher]) -> None:
             raise ConfigError(f"distillation teacher {k} has no target-mask head to distil")
 
 
+def novel_words(exclude: Iterable[str]) -> list[str]:
+    """Whole words of MiniLM's WordPiece vocabulary that are none of ``exclude`` nor their
+    plurals (lower case),
+    in vocabulary order: plain ASCII letters, 4 to 12 of them, past BERT's first 2,000 entries
+    (padding, unused slots, single characters and the most common function words)."""
+    from s2g_bench.models.text_encoder import shared_text_encoder
+
+    excluded = {f"{w.lower()}{end}" for w in exclude for end in ("", "s", "es")}  # plurals too
+    vocab = shared_text_encoder().tokenizer.get_vocab()
+    return [
+        w
+        for w, i in sorted(vocab.items(), key=lambda item: item[1])
+        if i >= 2000 and re.fullmatch(r"[a-z]{4,12}", w) and w not in excluded
+    ]
+
+
+def benchmark_words(instructions: Iterable[str]) -> set[str]:
+    """Every word of the benchmark's category names, display names and synonyms (seen and
+    unseen alike) and of ``instructions``: the words a novel name must not be."""
+    from s2g_bench.sim.objects.library import load_categories
+
+    texts = list(instructions)
+    for c in load_categories():
+        texts += [c.name.replace("_", " "), c.display_name, *c.synonyms]
+    return {w for t in texts for w in re.findall(r"[a-z]+", t.lower())}
+
+
+def novel_instructions(count: int, words: Sequence[str], seed: int) -> list[str]:
+    """``count`` commands "grasp the WORD", the words drawn with replacement from ``words`` by
+    ``seed``: one per training sample, fixed for the run."""
+    if not words:
+        raise ConfigError("no novel words left to ask about")
+    picks = np.random.default_rng([seed, 3]).integers(len(words), size=count)
+    return [f"grasp the {words[k]}" for k in picks]
+
+
 @torch.no_grad()
 def ensemble_targets(
-    members: Sequence[Teacher], data: str, split: str, limit: int | None = None
+    members: Sequence[Teacher],
+    data: str,
+    split: str,
+    limit: int | None = None,
+    instructions: Sequence[str] | None = None,
 ) -> torch.Tensor:
     """The members' mean outputs on every sample of a split, in the dataset's sample order.
 
@@ -55,6 +103,7 @@ def ensemble_targets(
     Args:
         members: Teachers in eval mode, sharing crop and map scale (:func:`check_members`).
         data: Dataset folder; ``split`` and ``limit`` as :class:`GraspDataset`'s.
+        instructions: One text per sample to ask in place of the dataset's own.
 
     Returns:
         (N, 5, h, w) float16: the mean gated quality, cos 2theta, sin 2theta and width maps,
@@ -65,8 +114,13 @@ def ensemble_targets(
     for member in members:
         cfg = member.cfg
         ds = GraspDataset(data, split, cfg.crop, cfg.map_scale, limit, cfg.depth)
+        if instructions is not None and len(instructions) != len(ds):
+            raise ConfigError(f"{len(instructions)} instructions for {len(ds)} samples")
         for batch in make_loader(ds, 32, seed=None):
-            tokens, mask = member.text_tokens(batch["instructions"])
+            texts = batch["instructions"]
+            if instructions is not None:
+                texts = [instructions[i] for i in batch["index"].tolist()]
+            tokens, mask = member.text_tokens(texts)
             result = member(batch["images"], tokens, mask, image_index=batch["image_index"])
             maps = result["maps"]
             if out is None:

@@ -23,7 +23,14 @@ from s2g_bench.data.dataset import GraspDataset, make_loader
 from s2g_bench.errors import ConfigError
 from s2g_bench.models.teacher import Teacher, TeacherConfig
 from s2g_bench.train.checkpoint import latest_checkpoint, load_checkpoint, save_checkpoint
-from s2g_bench.train.distill import check_members, distill_loss, ensemble_targets
+from s2g_bench.train.distill import (
+    benchmark_words,
+    check_members,
+    distill_loss,
+    ensemble_targets,
+    novel_instructions,
+    novel_words,
+)
 
 
 @dataclass(frozen=True)
@@ -59,6 +66,11 @@ class TrainConfig:
             mean maps on the train split the model also learns to match
             (:mod:`s2g_bench.train.distill`); empty: the ground truth alone.
         distill_weight: Weight of that distillation loss beside the ground truth's.
+        distill_novel: Share of the training samples each epoch (drawn from
+            ``(seed, epoch, 3)``) asked instead "grasp the WORD" for a fixed word of MiniLM's
+            vocabulary naming no category of the benchmark
+            (:func:`~s2g_bench.train.distill.novel_instructions`), and trained toward the
+            ``distill_from`` teachers' maps for it alone (no ground truth exists for it).
     """
 
     data: str
@@ -78,6 +90,7 @@ class TrainConfig:
     text_noise: float = 0.0
     distill_from: tuple[str, ...] = ()
     distill_weight: float = 1.0
+    distill_novel: float = 0.0
 
     def to_json(self) -> dict[str, Any]:
         d = asdict(self)
@@ -93,6 +106,7 @@ _OLD_DEFAULTS = {
     "text_noise": 0.0,
     "distill_from": [],
     "distill_weight": 1.0,
+    "distill_novel": 0.0,
 }
 
 POSITIVE_WEIGHT = 10.0  # weight of the quality map's positive pixels
@@ -169,14 +183,27 @@ def _lr_at(step: int, total: int, peak: float) -> float:
     return 0.5 * peak * (1 + math.cos(math.pi * (step - warm) / max(1, total - warm)))
 
 
-def _distill_targets(cfg: TrainConfig, model: Teacher) -> torch.Tensor:
+def _distill_targets(
+    cfg: TrainConfig, model: Teacher
+) -> tuple[torch.Tensor, torch.Tensor | None, list[str] | None]:
     """The ``distill_from`` teachers' mean maps on the train split (N, 5, h, w), after checking
-    that they can teach ``model``."""
+    that they can teach ``model``; with ``distill_novel`` also their maps (N, 5, h, w) for each
+    sample's novel instruction, and those instructions."""
     from s2g_bench.train.policy import load_teacher
 
     members = [load_teacher(name) for name in cfg.distill_from]
     check_members(model, members)
-    return ensemble_targets(members, cfg.data, "train", cfg.train_limit)
+    targets = ensemble_targets(members, cfg.data, "train", cfg.train_limit)
+    if cfg.distill_novel == 0:
+        return targets, None, None
+    every = []
+    for split in ("train", "val", "test"):  # every split's words are excluded, unseen names too
+        for s in GraspDataset(cfg.data, split, model.cfg.crop, model.cfg.map_scale).samples:
+            every += [s["instruction"], s.get("instruction_heldout") or ""]
+    words = novel_words(benchmark_words(every))
+    texts = novel_instructions(len(targets), words, cfg.seed)
+    novel = ensemble_targets(members, cfg.data, "train", cfg.train_limit, instructions=texts)
+    return targets, novel, texts
 
 
 def train_teacher(cfg: TrainConfig, progress: bool = True) -> Path:
@@ -189,6 +216,12 @@ def train_teacher(cfg: TrainConfig, progress: bool = True) -> Path:
         raise ConfigError(f"text_noise must be a finite number >= 0, got {cfg.text_noise}")
     if not (math.isfinite(cfg.distill_weight) and cfg.distill_weight >= 0):
         raise ConfigError(f"distill_weight must be a finite number >= 0, got {cfg.distill_weight}")
+    if not 0 <= cfg.distill_novel <= 1:
+        raise ConfigError(f"distill_novel must be a share in [0, 1], got {cfg.distill_novel}")
+    if cfg.distill_novel > 0 and not cfg.distill_from:
+        raise ConfigError("distill_novel needs teachers to distil from (distill_from)")
+    if cfg.distill_novel > 0 and cfg.model.two_stream:
+        raise ConfigError("distill_novel is not supported for two-stream teachers")
     torch.set_num_threads(cfg.threads)
     out = Path(cfg.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -218,7 +251,9 @@ def train_teacher(cfg: TrainConfig, progress: bool = True) -> Path:
         words[:, 0] = False  # [CLS] and [SEP] sit apart from the words; their spread is not names'
         words[torch.arange(len(mask)), mask.sum(1) - 1] = False
         noise_factor = cfg.text_noise * token_noise_factor(tokens[words])
-    distill_targets = _distill_targets(cfg, model) if cfg.distill_from else None
+    distill_targets, novel_targets, novel_texts = (
+        _distill_targets(cfg, model) if cfg.distill_from else (None, None, None)
+    )
     steps_per_epoch = len(list(make_loader(train, cfg.batch_size, 0).batch_sampler))
     total = steps_per_epoch * cfg.epochs
     for epoch in range(start, cfg.epochs):
@@ -226,6 +261,7 @@ def train_teacher(cfg: TrainConfig, progress: bool = True) -> Path:
         loader = make_loader(train, cfg.batch_size, seed=cfg.seed * 1000 + epoch)
         flips = np.random.default_rng([cfg.seed, epoch])
         vflips = np.random.default_rng([cfg.seed, epoch, 1])
+        novel_draws = np.random.default_rng([cfg.seed, epoch, 3])
         noise = torch.Generator().manual_seed(
             int(np.random.default_rng([cfg.seed, epoch, 2]).integers(2**62))
         )
@@ -235,7 +271,14 @@ def train_teacher(cfg: TrainConfig, progress: bool = True) -> Path:
             for group in optimizer.param_groups:
                 group["lr"] = _lr_at(epoch * steps_per_epoch + k, total, cfg.lr)
             images, maps, masks = batch["images"], batch["maps"], batch["target_masks"]
+            texts = batch["instructions"]
             soft = None if distill_targets is None else distill_targets[batch["index"]]
+            novel = None
+            if novel_targets is not None:
+                novel = torch.from_numpy(novel_draws.random(len(texts)) < cfg.distill_novel)
+                pairs = zip(batch["index"].tolist(), novel.tolist(), strict=True)
+                texts = [novel_texts[i] if n else t for (i, n), t in zip(pairs, texts, strict=True)]
+                soft = torch.where(novel[:, None, None, None], novel_targets[batch["index"]], soft)
             if cfg.hflip:
                 flip = flips.random(len(images)) < 0.5
                 images, maps = mirror_batch(images, maps, batch["image_index"], flip, train.crop)
@@ -254,12 +297,22 @@ def train_teacher(cfg: TrainConfig, progress: bool = True) -> Path:
                     images, maps, batch["image_index"], flip, train.crop, vertical=True
                 )
                 masks = mirror_masks(masks, batch["image_index"], flip, vertical=True)
-            tokens, mask = model.text_tokens(batch["instructions"])
+            tokens, mask = model.text_tokens(texts)
             if cfg.text_noise > 0 and cfg.model.use_language:
                 draw = torch.randn(tokens.shape, generator=noise) @ noise_factor.T
                 tokens = tokens + draw * mask[..., None]
             out_ = model(images, tokens, mask, image_index=batch["image_index"])
-            loss = teacher_loss(out_, maps, masks, cfg.mask_weight)
+            if novel is None:
+                loss = teacher_loss(out_, maps, masks, cfg.mask_weight)
+            else:  # the ground truth only for the dataset's own instructions
+                keep = ~novel
+                known = {k: v[keep] for k, v in out_.items() if k in ("maps", "mask")}
+                loss = (
+                    teacher_loss(known, maps[keep], masks[keep], cfg.mask_weight)
+                    * keep.float().mean()
+                    if keep.any()
+                    else torch.zeros(())
+                )
             if soft is not None:
                 loss = loss + cfg.distill_weight * distill_loss(out_, soft, maps)
             optimizer.zero_grad(set_to_none=True)
