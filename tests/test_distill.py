@@ -115,6 +115,21 @@ def test_distill_loss_is_least_at_the_targets():
     assert plain.abs() < 1e-6
 
 
+def test_targets_mirror_with_the_scene():
+    from s2g_bench.train.teacher import _mirror_targets
+
+    targets = torch.rand(3, 5, 4, 6, generator=torch.Generator().manual_seed(0))
+    image_index, flip = torch.tensor([0, 1, 1]), [False, True]
+    for vertical in (False, True):
+        mirrored = _mirror_targets(targets, image_index, flip, vertical=vertical)
+        torch.testing.assert_close(mirrored[0], targets[0])
+        axis = -2 if vertical else -1
+        expected = targets[1:].flip(axis)
+        expected[:, 2] = -expected[:, 2]  # sin 2theta only
+        torch.testing.assert_close(mirrored[1:], expected)
+        torch.testing.assert_close(_mirror_targets(mirrored, image_index, flip, vertical), targets)
+
+
 def test_members_must_fit_the_student():
     student = _member(0)
     check_members(student, [_member(1), _member(2, depth=True)])
@@ -151,6 +166,7 @@ def test_training_distils_a_checkpoint_and_resumes(tiny_data, tmp_path, novel):
             threads=1,
             val_limit=2,
             hflip=True,
+            vflip=True,  # the targets are mirrored with the scene both ways
             **fields,
         )
 

@@ -52,10 +52,10 @@ def check_members(student: Teacher, members: Sequence[Teacher]) -> None:
 
 
 def novel_words(exclude: Iterable[str]) -> list[str]:
-    """Whole words of MiniLM's WordPiece vocabulary that are none of ``exclude`` nor their
-    plurals (lower case),
-    in vocabulary order: plain ASCII letters, 4 to 12 of them, past BERT's first 2,000 entries
-    (padding, unused slots, single characters and the most common function words)."""
+    """Whole words of MiniLM's WordPiece vocabulary that are neither one of ``exclude`` (lower
+    case) nor its plural, in vocabulary order: plain ASCII letters, 4 to 12 of them, past
+    BERT's first 2,000 entries (padding, unused slots, single characters and the commonest
+    function words)."""
     from s2g_bench.models.text_encoder import shared_text_encoder
 
     excluded = {f"{w.lower()}{end}" for w in exclude for end in ("", "s", "es")}  # plurals too

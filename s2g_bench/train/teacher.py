@@ -70,7 +70,9 @@ class TrainConfig:
             ``(seed, epoch, 3)``) asked instead "grasp the WORD" for a fixed word of MiniLM's
             vocabulary naming no category of the benchmark
             (:func:`~s2g_bench.train.distill.novel_instructions`), and trained toward the
-            ``distill_from`` teachers' maps for it alone (no ground truth exists for it).
+            ``distill_from`` teachers' maps for it alone (no ground truth exists for it; the
+            distillation loss still weights the quality at the sample's own ground-truth
+            positives, as for its own instruction).
     """
 
     data: str
@@ -206,6 +208,16 @@ def _distill_targets(
     return targets, novel, texts
 
 
+def _mirror_targets(
+    targets: torch.Tensor, image_index: torch.Tensor, flip: np.ndarray, vertical: bool = False
+) -> torch.Tensor:
+    """Distillation targets (B, 5, h, w) as the mirrored scenes ``flip`` (S,) would have them:
+    the four grasp maps as :func:`mirror_grasp_maps`, the mask probability moved only."""
+    maps = mirror_grasp_maps(targets[:, :4], image_index, flip, vertical=vertical)
+    masks = mirror_masks(targets[:, 4:], image_index, flip, vertical=vertical)
+    return torch.cat([maps, masks], dim=1)
+
+
 def train_teacher(cfg: TrainConfig, progress: bool = True) -> Path:
     """Trains (or resumes) a teacher; returns the newest checkpoint's JSON path."""
     from tqdm import tqdm
@@ -284,19 +296,15 @@ def train_teacher(cfg: TrainConfig, progress: bool = True) -> Path:
                 images, maps = mirror_batch(images, maps, batch["image_index"], flip, train.crop)
                 masks = mirror_masks(masks, batch["image_index"], flip)
                 if soft is not None:
-                    soft = torch.cat(
-                        [
-                            mirror_grasp_maps(soft[:, :4], batch["image_index"], flip),
-                            mirror_masks(soft[:, 4:], batch["image_index"], flip),
-                        ],
-                        dim=1,
-                    )
+                    soft = _mirror_targets(soft, batch["image_index"], flip)
             if cfg.vflip:
                 flip = vflips.random(len(images)) < 0.5
                 images, maps = mirror_batch(
                     images, maps, batch["image_index"], flip, train.crop, vertical=True
                 )
                 masks = mirror_masks(masks, batch["image_index"], flip, vertical=True)
+                if soft is not None:
+                    soft = _mirror_targets(soft, batch["image_index"], flip, vertical=True)
             tokens, mask = model.text_tokens(texts)
             if cfg.text_noise > 0 and cfg.model.use_language:
                 draw = torch.randn(tokens.shape, generator=noise) @ noise_factor.T
