@@ -318,6 +318,8 @@ def test_training_resumes_where_it_stopped(tmp_path, mask_head, two_stream):
             val_limit=2,
             hflip=True,  # their draws, too, must repeat on resume
             vflip=True,
+            affine_degrees=15.0,
+            affine_zoom=1.15,
             text_noise=0.5,
         )
 
@@ -369,6 +371,17 @@ def test_text_noise_is_shaped_like_the_token_features():
     for bad in (-0.1, float("nan")):
         with pytest.raises(ConfigError, match="text_noise"):
             train_teacher(TrainConfig(data="unused", out="unused", text_noise=bad), progress=False)
+
+
+@pytest.mark.parametrize(
+    "field, bad", [("affine_degrees", -5.0), ("affine_degrees", float("nan")), ("affine_zoom", 0.9)]
+)
+def test_affine_bounds_are_checked(field, bad):
+    from s2g_bench.errors import ConfigError
+    from s2g_bench.train.teacher import TrainConfig, train_teacher
+
+    with pytest.raises(ConfigError, match=field):
+        train_teacher(TrainConfig(data="unused", out="unused", **{field: bad}), progress=False)
 
 
 def test_camera_noise_evaluation_is_seeded(tmp_path):

@@ -39,6 +39,8 @@ def _cmd_train(args: argparse.Namespace) -> int:
         train_limit=args.train_limit,
         hflip=args.hflip,
         vflip=args.vflip,
+        affine_degrees=args.affine[0] if args.affine else 0.0,
+        affine_zoom=args.affine[1] if args.affine else 1.0,
         mask_weight=args.mask_weight,
         text_noise=args.text_noise,
         distill_from=tuple(args.distill_from),
@@ -122,6 +124,13 @@ def add_subcommands(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--no-language", action="store_true", help="the no-language ablation")
     p.add_argument("--hflip", action="store_true", help="mirror half the training scenes")
     p.add_argument("--vflip", action="store_true", help="also mirror half the scenes top to bottom")
+    p.add_argument(
+        "--affine",
+        nargs=2,
+        type=float,
+        metavar=("DEGREES", "ZOOM"),
+        help="turn (within DEGREES either way) and zoom (1/ZOOM to ZOOM) half the training scenes",
+    )
     p.add_argument(
         "--mask-head",
         action="store_true",

@@ -18,7 +18,15 @@ from typing import Any
 import numpy as np
 import torch
 
-from s2g_bench.data.augment import mirror_batch, mirror_grasp_maps, mirror_masks
+from s2g_bench.data.augment import (
+    affine_draws,
+    affine_grasp_maps,
+    affine_images,
+    affine_masks,
+    mirror_batch,
+    mirror_grasp_maps,
+    mirror_masks,
+)
 from s2g_bench.data.dataset import GraspDataset, make_loader
 from s2g_bench.errors import ConfigError
 from s2g_bench.models.teacher import Teacher, TeacherConfig
@@ -53,6 +61,12 @@ class TrainConfig:
             (:func:`~s2g_bench.data.augment.mirror_batch`), drawn from ``(seed, epoch)``.
         vflip: Also mirror each training scene top to bottom with probability 1/2, drawn
             independently from ``(seed, epoch, 1)`` (so ``hflip``'s draws are unchanged).
+        affine_degrees: With ``affine_zoom``, turn and zoom half the training scenes (drawn
+            from ``(seed, epoch, 4)``, after the mirrors) about the crop's centre, as GR-ConvNet
+            and GG-CNN train: the turn uniform within this many degrees either way, the zoom
+            log-uniform in ``[1 / affine_zoom, affine_zoom]``; images, maps and masks move
+            together (:func:`~s2g_bench.data.augment.affine_grasp_maps`). 0 and 1: none.
+        affine_zoom: The largest zoom factor (>= 1).
         mask_weight: Weight of the target-mask loss (:func:`mask_loss`; models with
             ``mask_head`` only).
         text_noise: Gaussian noise on every real token of the frozen MiniLM features in
@@ -88,6 +102,8 @@ class TrainConfig:
     val_limit: int = 300
     hflip: bool = False
     vflip: bool = False
+    affine_degrees: float = 0.0
+    affine_zoom: float = 1.0
     mask_weight: float = 1.0
     text_noise: float = 0.0
     distill_from: tuple[str, ...] = ()
@@ -104,6 +120,8 @@ class TrainConfig:
 _OLD_DEFAULTS = {
     "hflip": False,
     "vflip": False,
+    "affine_degrees": 0.0,
+    "affine_zoom": 1.0,
     "mask_weight": 1.0,
     "text_noise": 0.0,
     "distill_from": [],
@@ -228,6 +246,10 @@ def train_teacher(cfg: TrainConfig, progress: bool = True) -> Path:
         raise ConfigError(f"text_noise must be a finite number >= 0, got {cfg.text_noise}")
     if not (math.isfinite(cfg.distill_weight) and cfg.distill_weight >= 0):
         raise ConfigError(f"distill_weight must be a finite number >= 0, got {cfg.distill_weight}")
+    if not (math.isfinite(cfg.affine_degrees) and 0 <= cfg.affine_degrees <= 180):
+        raise ConfigError(f"affine_degrees must be in [0, 180], got {cfg.affine_degrees}")
+    if not (math.isfinite(cfg.affine_zoom) and cfg.affine_zoom >= 1):
+        raise ConfigError(f"affine_zoom must be a finite factor >= 1, got {cfg.affine_zoom}")
     if not 0 <= cfg.distill_novel <= 1:
         raise ConfigError(f"distill_novel must be a share in [0, 1], got {cfg.distill_novel}")
     if cfg.distill_novel > 0 and not cfg.distill_from:
@@ -274,6 +296,8 @@ def train_teacher(cfg: TrainConfig, progress: bool = True) -> Path:
         flips = np.random.default_rng([cfg.seed, epoch])
         vflips = np.random.default_rng([cfg.seed, epoch, 1])
         novel_draws = np.random.default_rng([cfg.seed, epoch, 3])
+        affines = np.random.default_rng([cfg.seed, epoch, 4])
+        affine = cfg.affine_degrees > 0 or cfg.affine_zoom > 1
         noise = torch.Generator().manual_seed(
             int(np.random.default_rng([cfg.seed, epoch, 2]).integers(2**62))
         )
@@ -305,6 +329,15 @@ def train_teacher(cfg: TrainConfig, progress: bool = True) -> Path:
                 masks = mirror_masks(masks, batch["image_index"], flip, vertical=True)
                 if soft is not None:
                     soft = _mirror_targets(soft, batch["image_index"], flip, vertical=True)
+            if affine:
+                turn, zoom = affine_draws(affines, len(images), cfg.affine_degrees, cfg.affine_zoom)
+                index = batch["image_index"]
+                images = affine_images(images, turn, zoom, train.crop)
+                maps = affine_grasp_maps(maps, index, turn, zoom)
+                masks = affine_masks(masks, index, turn, zoom)
+                if soft is not None:
+                    grasp = affine_grasp_maps(soft[:, :4], index, turn, zoom)
+                    soft = torch.cat([grasp, affine_masks(soft[:, 4:], index, turn, zoom)], 1)
             tokens, mask = model.text_tokens(texts)
             if cfg.text_noise > 0 and cfg.model.use_language:
                 draw = torch.randn(tokens.shape, generator=noise) @ noise_factor.T
