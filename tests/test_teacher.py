@@ -320,6 +320,7 @@ def test_training_resumes_where_it_stopped(tmp_path, mask_head, two_stream):
             vflip=True,
             affine_degrees=15.0,
             affine_zoom=1.15,
+            group_commands=0.5,
             text_noise=0.5,
         )
 

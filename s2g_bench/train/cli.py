@@ -41,6 +41,7 @@ def _cmd_train(args: argparse.Namespace) -> int:
         vflip=args.vflip,
         affine_degrees=args.affine[0] if args.affine else 0.0,
         affine_zoom=args.affine[1] if args.affine else 1.0,
+        group_commands=args.group_commands,
         mask_weight=args.mask_weight,
         text_noise=args.text_noise,
         distill_from=tuple(args.distill_from),
@@ -124,6 +125,13 @@ def add_subcommands(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--no-language", action="store_true", help="the no-language ablation")
     p.add_argument("--hflip", action="store_true", help="mirror half the training scenes")
     p.add_argument("--vflip", action="store_true", help="also mirror half the scenes top to bottom")
+    p.add_argument(
+        "--group-commands",
+        type=float,
+        default=0.0,
+        metavar="SHARE",
+        help="ask this share of samples for their target by its super-category (where unique)",
+    )
     p.add_argument(
         "--affine",
         nargs=2,

@@ -39,6 +39,7 @@ from s2g_bench.train.distill import (
     novel_instructions,
     novel_words,
 )
+from s2g_bench.train.group_commands import group_instructions
 
 
 @dataclass(frozen=True)
@@ -67,6 +68,10 @@ class TrainConfig:
             log-uniform in ``[1 / affine_zoom, affine_zoom]``; images, maps and masks move
             together (:func:`~s2g_bench.data.augment.affine_grasp_maps`). 0 and 1: none.
         affine_zoom: The largest zoom factor (>= 1).
+        group_commands: Share of the training samples each epoch (drawn from ``(seed, epoch,
+            5)``) asked for their target by its super-category instead of its name ("grasp the
+            workshop tool"), where it is the one object of its group in the scene
+            (:mod:`s2g_bench.train.group_commands`); same ground truth. 0: never.
         mask_weight: Weight of the target-mask loss (:func:`mask_loss`; models with
             ``mask_head`` only).
         text_noise: Gaussian noise on every real token of the frozen MiniLM features in
@@ -104,6 +109,7 @@ class TrainConfig:
     vflip: bool = False
     affine_degrees: float = 0.0
     affine_zoom: float = 1.0
+    group_commands: float = 0.0
     mask_weight: float = 1.0
     text_noise: float = 0.0
     distill_from: tuple[str, ...] = ()
@@ -122,6 +128,7 @@ _OLD_DEFAULTS = {
     "vflip": False,
     "affine_degrees": 0.0,
     "affine_zoom": 1.0,
+    "group_commands": 0.0,
     "mask_weight": 1.0,
     "text_noise": 0.0,
     "distill_from": [],
@@ -250,6 +257,8 @@ def train_teacher(cfg: TrainConfig, progress: bool = True) -> Path:
         raise ConfigError(f"affine_degrees must be in [0, 180], got {cfg.affine_degrees}")
     if not (math.isfinite(cfg.affine_zoom) and cfg.affine_zoom >= 1):
         raise ConfigError(f"affine_zoom must be a finite factor >= 1, got {cfg.affine_zoom}")
+    if not 0 <= cfg.group_commands <= 1:
+        raise ConfigError(f"group_commands must be a share in [0, 1], got {cfg.group_commands}")
     if not 0 <= cfg.distill_novel <= 1:
         raise ConfigError(f"distill_novel must be a share in [0, 1], got {cfg.distill_novel}")
     if cfg.distill_novel > 0 and not cfg.distill_from:
@@ -288,6 +297,7 @@ def train_teacher(cfg: TrainConfig, progress: bool = True) -> Path:
     distill_targets, novel_targets, novel_texts = (
         _distill_targets(cfg, model) if cfg.distill_from else (None, None, None)
     )
+    group_texts = group_instructions(train.samples, train.scene_objects, cfg.seed)
     steps_per_epoch = len(list(make_loader(train, cfg.batch_size, 0).batch_sampler))
     total = steps_per_epoch * cfg.epochs
     for epoch in range(start, cfg.epochs):
@@ -297,6 +307,7 @@ def train_teacher(cfg: TrainConfig, progress: bool = True) -> Path:
         vflips = np.random.default_rng([cfg.seed, epoch, 1])
         novel_draws = np.random.default_rng([cfg.seed, epoch, 3])
         affines = np.random.default_rng([cfg.seed, epoch, 4])
+        group_draws = np.random.default_rng([cfg.seed, epoch, 5])
         affine = cfg.affine_degrees > 0 or cfg.affine_zoom > 1
         noise = torch.Generator().manual_seed(
             int(np.random.default_rng([cfg.seed, epoch, 2]).integers(2**62))
@@ -308,6 +319,10 @@ def train_teacher(cfg: TrainConfig, progress: bool = True) -> Path:
                 group["lr"] = _lr_at(epoch * steps_per_epoch + k, total, cfg.lr)
             images, maps, masks = batch["images"], batch["maps"], batch["target_masks"]
             texts = batch["instructions"]
+            if cfg.group_commands > 0:
+                asked = group_draws.random(len(texts)) < cfg.group_commands
+                alt = [group_texts[i] for i in batch["index"].tolist()]
+                texts = [a if (k and a) else t for t, a, k in zip(texts, alt, asked, strict=True)]
             soft = None if distill_targets is None else distill_targets[batch["index"]]
             novel = None
             if novel_targets is not None:
