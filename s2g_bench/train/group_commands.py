@@ -1,9 +1,9 @@
-"""Commands that name a target by its super-category ("grasp the hand tool") for training.
+"""Commands that name a target by its super-category ("grasp the workshop tool") for training.
 
 The seen names alone let the fusion learn 38 points of MiniLM's space; an unseen name falls
 between them. A command naming the target's group (the ``group`` of ``categories.json``, which
-spreads the split so every group but none holds unseen categories too) teaches the fusion what
-a broader word such as "tool" or "gadget" picks out, directions along which unseen names lie.
+spreads the split, so every group holds unseen categories too) teaches the fusion what a broader
+word such as "tool" or "gadget" picks out, directions along which unseen names lie.
 A group command is only made where the target is the one object of its group in the scene, so it
 names exactly one object and keeps the sample's ground truth. ``household`` has no common noun
 and gets none. No phrase holds a word of any category's name, display name or synonym (tested).
