@@ -297,7 +297,12 @@ def train_teacher(cfg: TrainConfig, progress: bool = True) -> Path:
     distill_targets, novel_targets, novel_texts = (
         _distill_targets(cfg, model) if cfg.distill_from else (None, None, None)
     )
-    group_texts = group_instructions(train.samples, train.scene_objects, cfg.seed)
+    group_texts = (
+        group_instructions(train.samples, train.scene_objects, cfg.seed)
+        if cfg.group_commands > 0
+        else None
+    )
+    affine = cfg.affine_degrees > 0 or cfg.affine_zoom > 1
     steps_per_epoch = len(list(make_loader(train, cfg.batch_size, 0).batch_sampler))
     total = steps_per_epoch * cfg.epochs
     for epoch in range(start, cfg.epochs):
@@ -308,7 +313,6 @@ def train_teacher(cfg: TrainConfig, progress: bool = True) -> Path:
         novel_draws = np.random.default_rng([cfg.seed, epoch, 3])
         affines = np.random.default_rng([cfg.seed, epoch, 4])
         group_draws = np.random.default_rng([cfg.seed, epoch, 5])
-        affine = cfg.affine_degrees > 0 or cfg.affine_zoom > 1
         noise = torch.Generator().manual_seed(
             int(np.random.default_rng([cfg.seed, epoch, 2]).integers(2**62))
         )
@@ -319,10 +323,11 @@ def train_teacher(cfg: TrainConfig, progress: bool = True) -> Path:
                 group["lr"] = _lr_at(epoch * steps_per_epoch + k, total, cfg.lr)
             images, maps, masks = batch["images"], batch["maps"], batch["target_masks"]
             texts = batch["instructions"]
-            if cfg.group_commands > 0:
+            if group_texts is not None:
                 asked = group_draws.random(len(texts)) < cfg.group_commands
                 alt = [group_texts[i] for i in batch["index"].tolist()]
-                texts = [a if (k and a) else t for t, a, k in zip(texts, alt, asked, strict=True)]
+                pairs = zip(texts, alt, asked, strict=True)
+                texts = [swap if ask and swap else text for text, swap, ask in pairs]
             soft = None if distill_targets is None else distill_targets[batch["index"]]
             novel = None
             if novel_targets is not None:
