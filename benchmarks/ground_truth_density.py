@@ -16,17 +16,15 @@ proposals of one segment). Nothing is fitted; no figure of the benchmark uses th
 
 from __future__ import annotations
 
-import argparse
 import json
 
 import numpy as np
 import torch
+from teacher_args import split_for, teacher_parser
 
 from s2g_bench.bench.metrics import angle_difference, grasp_success, seen_unseen
-from s2g_bench.data.dataset import GraspDataset, make_loader
-from s2g_bench.models.postprocess import maps_to_image_rects
-from s2g_bench.paths import default_dataset_dir
 from s2g_bench.sim.rectangle import opening_direction
+from s2g_bench.train.evaluate import predict_split
 from s2g_bench.train.policy import load_teacher
 
 
@@ -66,23 +64,8 @@ def along_part_rects(
     return np.concatenate(out).astype(np.float32)
 
 
-@torch.no_grad()
-def top1_rects(model, ds: GraspDataset) -> np.ndarray:
-    """(N, 5) the teacher's top-1 rectangle for every sample of ``ds`` (clean image, true text)."""
-    top1 = np.zeros((len(ds), 5), np.float32)
-    for batch in make_loader(ds, 32, seed=None):
-        tokens, mask = model.text_tokens(batch["instructions"])
-        maps = model(batch["images"], tokens, mask, image_index=batch["image_index"])["maps"]
-        top1[batch["index"].numpy()] = maps_to_image_rects(maps.numpy(), model.cfg)
-    return top1
-
-
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--policy", nargs="+", default=["teacher"], help="teacher names or folders")
-    ap.add_argument("--data", default=None, help="dataset folder (default: the full dataset)")
-    ap.add_argument("--split", default="test", choices=["train", "val", "test"])
-    ap.add_argument("--threads", type=int, default=2)
+    ap = teacher_parser(__doc__)
     ap.add_argument("--max-gap", type=float, default=20.0, help="px between two proposals")
     ap.add_argument("--angle-tol", type=float, default=5.0, help="degrees")
     args = ap.parse_args()
@@ -90,14 +73,8 @@ def main() -> None:
     result: dict = {"split": args.split, "max_gap": args.max_gap, "angle_tol": args.angle_tol}
     for name in args.policy:
         model = load_teacher(name)
-        ds = GraspDataset(
-            args.data or default_dataset_dir(),
-            args.split,
-            model.cfg.crop,
-            model.cfg.map_scale,
-            depth=model.cfg.depth,
-        )
-        top1 = top1_rects(model, ds)
+        ds = split_for(model, args)
+        top1 = predict_split(model, ds)
         splits, dataset_ok, along_ok, added = [], [], [], 0
         for i, s in enumerate(ds.samples):
             gts = ds.target_rects(i)

@@ -15,19 +15,18 @@ maps are decoded from that [CLS] as from the teacher's own. Prints S, U and H wi
 
 from __future__ import annotations
 
-import argparse
 import json
 import re
 
 import numpy as np
 import torch
 import torch.nn.functional as F
+from teacher_args import split_for, teacher_parser
 
 from s2g_bench.bench.metrics import grasp_success, seen_unseen
 from s2g_bench.data.dataset import GraspDataset, make_loader
 from s2g_bench.models.postprocess import maps_to_image_rects
 from s2g_bench.models.text_encoder import shared_text_encoder
-from s2g_bench.paths import default_dataset_dir
 from s2g_bench.sim.objects.library import categories, category_info
 from s2g_bench.speech.commands import TEMPLATES
 from s2g_bench.train.policy import load_teacher
@@ -118,19 +117,13 @@ def score(model, ds: GraspDataset, mix: float, top: int) -> dict:
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--policy", default="teacher")
-    ap.add_argument("--data", default=None)
-    ap.add_argument("--split", default="test", choices=["train", "val", "test"])
-    ap.add_argument("--threads", type=int, default=2)
+    ap = teacher_parser(__doc__, several=False)
     ap.add_argument("--mix", type=float, default=0.5, help="weight of the seen names' [CLS]")
     ap.add_argument("--top", type=int, default=3, help="closest seen categories")
     args = ap.parse_args()
     torch.set_num_threads(args.threads)
     model = load_teacher(args.policy)
-    ds = GraspDataset(
-        args.data or default_dataset_dir(), args.split, model.cfg.crop, model.cfg.map_scale
-    )
+    ds = split_for(model, args)
     result = {"policy": args.policy, "split": args.split, "mix": args.mix, "top": args.top}
     result.update(score(model, ds, args.mix, args.top))
     print(json.dumps(result, indent=1))

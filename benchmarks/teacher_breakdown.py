@@ -31,7 +31,6 @@ the teacher's [CLS]), as ``NAME/rgbd`` (``NAME/rgb0`` for a teacher of two RGB p
 
 from __future__ import annotations
 
-import argparse
 import json
 from collections import defaultdict
 from dataclasses import replace
@@ -40,11 +39,11 @@ from pathlib import Path
 import numpy as np
 import torch
 from language_controls import on_object, selection_and_geometry
+from teacher_args import split_for, teacher_parser
 
 from s2g_bench.bench.metrics import grasp_success, seen_unseen
 from s2g_bench.data.dataset import GraspDataset, make_loader
 from s2g_bench.models.postprocess import maps_to_image_rects
-from s2g_bench.paths import default_dataset_dir
 from s2g_bench.train.policy import load_teacher
 
 
@@ -154,11 +153,7 @@ def _rate(rows: list[dict], key: str) -> float | None:
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--policy", nargs="+", default=["teacher"], help="teacher names or folders")
-    ap.add_argument("--data", default=None, help="dataset folder (default: the full dataset)")
-    ap.add_argument("--split", default="test", choices=["train", "val", "test"])
-    ap.add_argument("--threads", type=int, default=2)
+    ap = teacher_parser(__doc__)
     ap.add_argument("--by-category", action="store_true", help="add per-category rows")
     ap.add_argument("--gate-with", default=None, help="a teacher whose target mask gates each")
     ap.add_argument("--average", action="store_true", help="score the mean of their maps")
@@ -180,10 +175,7 @@ def main() -> None:
                 models[f"{name}/{first}"] = OnePath(model, 0)
                 models[f"{name}/rgb"] = OnePath(model, 1)
     for name, model in models.items():
-        cfg = model.cfg
-        data = args.data or default_dataset_dir()
-        ds = GraspDataset(data, args.split, cfg.crop, cfg.map_scale, depth=cfg.depth)
-        result[name] = breakdown(model, ds, args.by_category, gate)
+        result[name] = breakdown(model, split_for(model, args), args.by_category, gate)
     text = json.dumps(result, indent=1)
     print(text)
     if args.out:

@@ -1,0 +1,32 @@
+"""The command line and data split that the teacher benchmark scripts share."""
+
+from __future__ import annotations
+
+import argparse
+
+from s2g_bench.data.dataset import GraspDataset
+from s2g_bench.paths import default_dataset_dir
+
+
+def teacher_parser(doc: str, several: bool = True) -> argparse.ArgumentParser:
+    """A parser described by ``doc``'s first line, with ``--policy`` (one teacher, or with
+    ``several`` a list), ``--data``, ``--split`` and ``--threads``."""
+    ap = argparse.ArgumentParser(description=doc.splitlines()[0])
+    ap.add_argument(
+        "--policy",
+        nargs="+" if several else None,
+        default=["teacher"] if several else "teacher",
+        help="teacher names or folders, or training checkpoints' JSON",
+    )
+    ap.add_argument("--data", default=None, help="dataset folder (default: the full dataset)")
+    ap.add_argument("--split", default="test", choices=["train", "val", "test"])
+    ap.add_argument("--threads", type=int, default=2)
+    return ap
+
+
+def split_for(model, args: argparse.Namespace) -> GraspDataset:
+    """The ``--split`` of ``--data`` as ``model`` reads it (its crop and map scale, RGB-D for
+    a teacher with depth)."""
+    cfg = model.cfg
+    data = args.data or default_dataset_dir()
+    return GraspDataset(data, args.split, cfg.crop, cfg.map_scale, depth=cfg.depth)
