@@ -26,7 +26,7 @@ from teacher_args import split_for, teacher_parser
 from s2g_bench.bench.metrics import grasp_success, seen_unseen
 from s2g_bench.data.dataset import GraspDataset, make_loader
 from s2g_bench.models.postprocess import maps_to_image_rects
-from s2g_bench.models.text_encoder import shared_text_encoder
+from s2g_bench.models.text_encoder import mean_pool, shared_text_encoder
 from s2g_bench.sim.objects.library import categories, category_info
 from s2g_bench.speech.commands import TEMPLATES
 from s2g_bench.train.policy import load_teacher
@@ -53,9 +53,7 @@ def parse(text: str) -> tuple[str, str, str | None] | None:
 
 def sentence_embeddings(texts: list[str]) -> torch.Tensor:
     """(N, 384) unit-norm mean-pooled MiniLM embeddings."""
-    tokens, mask = shared_text_encoder().tokens(texts)
-    w = mask.float()[..., None]
-    return F.normalize((tokens * w).sum(1) / w.sum(1), dim=1)
+    return F.normalize(mean_pool(*shared_text_encoder().tokens(texts)), dim=1)
 
 
 class SeenNames:

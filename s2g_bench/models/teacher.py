@@ -195,14 +195,12 @@ class Teacher(nn.Module):
     def text_tokens(self, texts: Sequence[str]) -> tuple[torch.Tensor, torch.Tensor]:
         """Frozen MiniLM token features (B, T, 384) and mask; the empty text without language;
         with ``sentence_query``, the first token replaced by the mean over the real tokens."""
-        from s2g_bench.models.text_encoder import shared_text_encoder
+        from s2g_bench.models.text_encoder import mean_pool, shared_text_encoder
 
         texts = list(texts) if self.cfg.use_language else [""] * len(texts)
         tokens, mask = shared_text_encoder().tokens(texts)
         if self.cfg.sentence_query:
-            weights = mask.float()[..., None]
-            sentence = (tokens * weights).sum(1) / weights.sum(1).clamp(min=1.0)
-            tokens = torch.cat([sentence[:, None], tokens[:, 1:]], dim=1)
+            tokens = torch.cat([mean_pool(tokens, mask)[:, None], tokens[:, 1:]], dim=1)
         return tokens, mask
 
     @property

@@ -14,6 +14,13 @@ import torch
 from s2g_bench.errors import ConfigError
 
 
+def mean_pool(tokens: torch.Tensor, mask: torch.Tensor) -> torch.Tensor:
+    """(B, 384) the mean of each text's real tokens (B, T, 384) under ``mask`` (B, T): the
+    sentence embedding all-MiniLM-L6-v2 was trained to give (before its normalisation)."""
+    weights = mask.float()[..., None]
+    return (tokens * weights).sum(1) / weights.sum(1).clamp(min=1.0)
+
+
 class TextEncoder:
     """Frozen MiniLM with a per-text cache of its token features (float32, CPU)."""
 
