@@ -1,5 +1,6 @@
 """The teacher: shapes, gradients, the token API, checkpoints and the shipped weights' outputs."""
 
+import json
 from pathlib import Path
 
 import pytest
@@ -335,6 +336,10 @@ def test_training_resumes_where_it_stopped(tmp_path, mask_head, two_stream):
     for key in a:
         if key.startswith("model."):
             torch.testing.assert_close(a[key], b[key])
+    # Each epoch records the machine it ran on (float kernels differ between CPU types).
+    machine = json.loads(full.read_text())["history"][-1]["machine"]
+    assert machine["cpu_capability"] == torch.backends.cpu.get_cpu_capability()
+    assert machine["torch"] == torch.__version__ and machine["threads"] == 1
     # A checkpoint's JSON loads as a teacher (to score runs that were not exported).
     from s2g_bench.train.policy import load_teacher
 

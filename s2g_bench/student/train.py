@@ -49,7 +49,12 @@ from s2g_bench.speech.cache import stable_seed
 from s2g_bench.student.model import Student, StudentConfig, speech_tokens
 from s2g_bench.student.speech_data import augmented, ensure_speech, sample_speech
 from s2g_bench.student.vocabulary import VOCABULARIES, kd_speech
-from s2g_bench.train.checkpoint import latest_checkpoint, load_checkpoint, save_checkpoint
+from s2g_bench.train.checkpoint import (
+    latest_checkpoint,
+    load_checkpoint,
+    machine_record,
+    save_checkpoint,
+)
 from s2g_bench.train.teacher import POSITIVE_WEIGHT, _lr_at, map_loss
 
 TEACHER_MODES = ("online", "cached")
@@ -460,6 +465,7 @@ def train_student(cfg: StudentTrainConfig, progress: bool = True) -> Path:
                 "seconds": round(time.time() - t0, 1),
                 "setup_seconds": round(setup_seconds, 1),
                 "peak_rss_mb": round(peak_rss_mb(), 1),
+                "machine": machine_record(),
             }
         )
         print(json.dumps(history[-1]), flush=True)

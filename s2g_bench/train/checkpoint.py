@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import json
 import os
+import platform
 from pathlib import Path
 from typing import Any
 
@@ -29,6 +30,26 @@ def _save_tensors(
     save_file({k: v.detach().contiguous().cpu() for k, v in tensors.items()}, str(tmp), metadata)
     os.chmod(tmp, 0o644)  # safetensors creates 0600 files
     os.replace(tmp, path)
+
+
+def machine_record() -> dict[str, Any]:
+    """Where an epoch ran, for its history entry: float kernels differ between CPU types (the
+    instruction set torch dispatches to, and the CPU model, pick them), so a run is bit-identical
+    only on the machine type that made it."""
+    model = platform.processor()
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                model = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    return {
+        "cpu": model,
+        "cpu_capability": torch.backends.cpu.get_cpu_capability(),
+        "torch": torch.__version__,
+        "threads": torch.get_num_threads(),
+    }
 
 
 def load_tensors(path: Path, expected_sha256: str | None = None) -> dict[str, torch.Tensor]:

@@ -30,7 +30,12 @@ from s2g_bench.data.augment import (
 from s2g_bench.data.dataset import GraspDataset, make_loader
 from s2g_bench.errors import ConfigError
 from s2g_bench.models.teacher import Teacher, TeacherConfig
-from s2g_bench.train.checkpoint import latest_checkpoint, load_checkpoint, save_checkpoint
+from s2g_bench.train.checkpoint import (
+    latest_checkpoint,
+    load_checkpoint,
+    machine_record,
+    save_checkpoint,
+)
 from s2g_bench.train.distill import (
     benchmark_words,
     check_members,
@@ -390,6 +395,7 @@ def train_teacher(cfg: TrainConfig, progress: bool = True) -> Path:
                 "train_loss": float(np.mean(losses)),
                 "val": metrics,
                 "seconds": round(time.time() - t0, 1),
+                "machine": machine_record(),
             }
         )
         print(json.dumps(history[-1]), flush=True)
