@@ -9,7 +9,12 @@ import torch
 from s2g_bench.errors import CheckpointError
 from s2g_bench.models.teacher import Teacher, TeacherConfig
 from s2g_bench.paths import policies_dir
-from s2g_bench.train.checkpoint import latest_checkpoint, load_checkpoint, save_checkpoint
+from s2g_bench.train.checkpoint import (
+    latest_checkpoint,
+    load_checkpoint,
+    machine_record,
+    save_checkpoint,
+)
 from s2g_bench.train.teacher import map_loss, mask_loss
 
 GOLDEN = Path(__file__).parent / "golden" / "teacher_outputs.safetensors"
@@ -340,6 +345,7 @@ def test_training_resumes_where_it_stopped(tmp_path, mask_head, two_stream):
     machine = json.loads(full.read_text())["history"][-1]["machine"]
     assert machine["cpu_capability"] == torch.backends.cpu.get_cpu_capability()
     assert machine["torch"] == torch.__version__ and machine["threads"] == 1
+    assert machine["cpu_id"].count("/") == 2  # family/model/stepping
     # A checkpoint's JSON loads as a teacher (to score runs that were not exported).
     from s2g_bench.train.policy import load_teacher
 
@@ -405,3 +411,13 @@ def test_camera_noise_evaluation_is_seeded(tmp_path):
     severe = predict_split(model, ds, camera_noise="severe")
     assert (predict_split(model, ds, camera_noise="severe") == severe).all()
     assert not (clean == severe).all()
+
+
+def test_machine_record_names_kernel_pins(monkeypatch):
+    from s2g_bench.train.checkpoint import KERNEL_ENV
+
+    for name in KERNEL_ENV:
+        monkeypatch.delenv(name, raising=False)
+    assert machine_record()["kernel_env"] == {}
+    monkeypatch.setenv("ONEDNN_MAX_CPU_ISA", "AVX2")
+    assert machine_record()["kernel_env"] == {"ONEDNN_MAX_CPU_ISA": "AVX2"}

@@ -32,21 +32,31 @@ def _save_tensors(
     os.replace(tmp, path)
 
 
+# Environment variables that pin the kernels torch, oneDNN and MKL dispatch to.
+KERNEL_ENV = ("ATEN_CPU_CAPABILITY", "ONEDNN_MAX_CPU_ISA", "DNNL_MAX_CPU_ISA", "MKL_CBWR")
+
+
 def machine_record() -> dict[str, Any]:
     """Where an epoch ran, for its history entry: float kernels differ between CPU types (the
-    instruction set torch dispatches to, and the CPU model, pick them), so a run is bit-identical
-    only on the machine type that made it."""
-    model = platform.processor()
+    instruction set torch and oneDNN dispatch to, and the cache sizes their blocking follows),
+    so a run is bit-identical only on the machine type that made it. A virtual machine's model
+    name can be as vague as "AMD EPYC", so the CPU's family, model number, stepping and cache
+    are kept too, with any kernel-pinning variables that were set."""
+    cpuinfo: dict[str, str] = {}
     try:
         for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                model = line.split(":", 1)[1].strip()
-                break
+            key, sep, value = line.partition(":")
+            if not sep:
+                break  # the first processor's block ends at a blank line
+            cpuinfo.setdefault(key.strip(), value.strip())
     except OSError:
         pass
     return {
-        "cpu": model,
+        "cpu": cpuinfo.get("model name", platform.processor()),
+        "cpu_id": "/".join(cpuinfo.get(k, "?") for k in ("cpu family", "model", "stepping")),
+        "cpu_cache": cpuinfo.get("cache size", "?"),
         "cpu_capability": torch.backends.cpu.get_cpu_capability(),
+        "kernel_env": {k: os.environ[k] for k in KERNEL_ENV if k in os.environ},
         "torch": torch.__version__,
         "threads": torch.get_num_threads(),
     }
