@@ -10,6 +10,7 @@ from s2g_bench.errors import CheckpointError
 from s2g_bench.models.teacher import Teacher, TeacherConfig
 from s2g_bench.paths import policies_dir
 from s2g_bench.train.checkpoint import (
+    KERNEL_ENV,
     latest_checkpoint,
     load_checkpoint,
     machine_record,
@@ -414,8 +415,6 @@ def test_camera_noise_evaluation_is_seeded(tmp_path):
 
 
 def test_machine_record_names_kernel_pins(monkeypatch):
-    from s2g_bench.train.checkpoint import KERNEL_ENV
-
     for name in KERNEL_ENV:
         monkeypatch.delenv(name, raising=False)
     assert machine_record()["kernel_env"] == {}
