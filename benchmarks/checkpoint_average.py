@@ -1,7 +1,7 @@
 """Whether averaging a teacher run's last checkpoints (SWA's reading) helps it on a split.
 
     python benchmarks/checkpoint_average.py --run .cache/runs/teacher-v4-mask --last 5 \
-        --split test --threads 2
+        --split test --threads 2 --soup teacher
 
 Stochastic weight averaging (Izmailov et al., 2018) averages the weights of the checkpoints at
 the end of a run and recomputes the BatchNorm statistics for the averaged weights with one pass
@@ -24,16 +24,14 @@ from pathlib import Path
 import torch
 
 from s2g_bench.data.dataset import GraspDataset, make_loader
-from s2g_bench.train.checkpoint import load_tensors
+from s2g_bench.train.checkpoint import model_weights, read_checkpoint
 from s2g_bench.train.evaluate import evaluate_model
 from s2g_bench.train.policy import load_teacher
 
 
 def checkpoint_weights(json_path: Path) -> dict[str, torch.Tensor]:
     """A checkpoint's model tensors, hash-checked."""
-    record = json.loads(json_path.read_text())
-    tensors = load_tensors(json_path.parent / record["tensors"], record["sha256"])
-    return {k[6:]: v for k, v in tensors.items() if k.startswith("model.")}
+    return model_weights(read_checkpoint(json_path)[1])
 
 
 def average_weights(states: list[dict[str, torch.Tensor]]) -> dict[str, torch.Tensor]:
@@ -51,7 +49,8 @@ def average_weights(states: list[dict[str, torch.Tensor]]) -> dict[str, torch.Te
 @torch.no_grad()
 def recompute_batchnorm(model: torch.nn.Module, train: GraspDataset, batch_size: int) -> None:
     """Replaces every BatchNorm's running mean and variance by their cumulative means over one
-    pass of ``train`` (the images as stored, each sample's own instruction)."""
+    pass of ``train`` (the images as stored, each sample's own instruction). What
+    ``torch.optim.swa_utils.update_bn`` does, for a model that takes text beside the image."""
     norms = [m for m in model.modules() if isinstance(m, torch.nn.modules.batchnorm._BatchNorm)]
     momenta = [m.momentum for m in norms]
     for m in norms:

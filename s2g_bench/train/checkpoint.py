@@ -122,6 +122,25 @@ def latest_checkpoint(folder: Path) -> Path | None:
     return found[-1] if found else None
 
 
+def read_checkpoint(json_path: Path) -> tuple[dict[str, Any], dict[str, torch.Tensor]]:
+    """A checkpoint's JSON record and its tensors, hash-checked.
+
+    Raises:
+        CheckpointError: the JSON or tensors are missing or corrupt.
+    """
+    json_path = Path(json_path)
+    try:
+        record = json.loads(json_path.read_text())
+    except (OSError, json.JSONDecodeError) as exc:
+        raise CheckpointError(f"{json_path}: unreadable checkpoint record ({exc})") from exc
+    return record, load_tensors(json_path.parent / record["tensors"], record["sha256"])
+
+
+def model_weights(tensors: dict[str, torch.Tensor]) -> dict[str, torch.Tensor]:
+    """The model's state dict within a checkpoint's tensors (``model.`` stripped)."""
+    return {k[6:]: v for k, v in tensors.items() if k.startswith("model.")}
+
+
 def load_checkpoint(
     json_path: Path, model: torch.nn.Module, optimizer: torch.optim.Optimizer | None = None
 ) -> dict[str, Any]:
@@ -131,12 +150,8 @@ def load_checkpoint(
         CheckpointError: the JSON or tensors are missing, corrupt or do not fit the model.
     """
     json_path = Path(json_path)
-    try:
-        record = json.loads(json_path.read_text())
-    except (OSError, json.JSONDecodeError) as exc:
-        raise CheckpointError(f"{json_path}: unreadable checkpoint record ({exc})") from exc
-    tensors = load_tensors(json_path.parent / record["tensors"], record["sha256"])
-    weights = {k[6:]: v for k, v in tensors.items() if k.startswith("model.")}
+    record, tensors = read_checkpoint(json_path)
+    weights = model_weights(tensors)
     try:
         model.load_state_dict(weights)
     except RuntimeError as exc:
