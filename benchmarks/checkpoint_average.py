@@ -23,46 +23,16 @@ from pathlib import Path
 
 import torch
 
-from s2g_bench.data.dataset import GraspDataset, make_loader
+from s2g_bench.data.dataset import GraspDataset
 from s2g_bench.train.checkpoint import model_weights, read_checkpoint
 from s2g_bench.train.evaluate import evaluate_model
 from s2g_bench.train.policy import load_teacher
+from s2g_bench.train.swa import average_weights, recompute_batchnorm
 
 
 def checkpoint_weights(json_path: Path) -> dict[str, torch.Tensor]:
     """A checkpoint's model tensors, hash-checked."""
     return model_weights(read_checkpoint(json_path)[1])
-
-
-def average_weights(states: list[dict[str, torch.Tensor]]) -> dict[str, torch.Tensor]:
-    """The mean of the states' floating-point tensors; integer ones (BatchNorm's batch counts)
-    from the last."""
-    mean = {}
-    for name, last in states[-1].items():
-        if last.is_floating_point():
-            mean[name] = torch.stack([s[name] for s in states]).mean(0)
-        else:
-            mean[name] = last
-    return mean
-
-
-@torch.no_grad()
-def recompute_batchnorm(model: torch.nn.Module, train: GraspDataset, batch_size: int) -> None:
-    """Replaces every BatchNorm's running mean and variance by their cumulative means over one
-    pass of ``train`` (the images as stored, each sample's own instruction). What
-    ``torch.optim.swa_utils.update_bn`` does, for a model that takes text beside the image."""
-    norms = [m for m in model.modules() if isinstance(m, torch.nn.modules.batchnorm._BatchNorm)]
-    momenta = [m.momentum for m in norms]
-    for m in norms:
-        m.reset_running_stats()
-        m.momentum = None  # cumulative average
-    model.train()
-    for batch in make_loader(train, batch_size, seed=None):
-        tokens, mask = model.text_tokens(batch["instructions"])
-        model(batch["images"], tokens, mask, image_index=batch["image_index"])
-    for m, momentum in zip(norms, momenta, strict=True):
-        m.momentum = momentum
-    model.eval()
 
 
 def main() -> None:

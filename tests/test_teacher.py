@@ -420,3 +420,101 @@ def test_machine_record_names_kernel_pins(monkeypatch):
     assert machine_record()["kernel_env"] == {}
     monkeypatch.setenv("ONEDNN_MAX_CPU_ISA", "AVX2")
     assert machine_record()["kernel_env"] == {"ONEDNN_MAX_CPU_ISA": "AVX2"}
+
+
+def test_weight_average_is_the_mean_and_survives_a_checkpoint():
+    from s2g_bench.train.swa import WeightAverage, average_weights
+
+    torch.manual_seed(0)
+    models = [Teacher(TeacherConfig(widths=(4, 8, 8, 16))) for _ in range(3)]
+    average = WeightAverage()
+    average.add(models[0])
+    restored = WeightAverage()
+    restored.load_state_dict(average.state_dict())  # as a resumed run would
+    for model in models[1:]:
+        restored.add(model)
+    want = average_weights([m.state_dict() for m in models])
+    got = restored.weights(models[0])
+    assert restored.count == 3 and got.keys() == want.keys()
+    for key, value in want.items():
+        torch.testing.assert_close(got[key], value)
+
+
+def test_swa_run_branches_and_resumes_step_for_step(tmp_path):
+    """An SWA run holds its learning rate, ends with the average, resumes mid-average to the
+    same weights, and equals a run branched from a plain run's checkpoint before SWA began."""
+    import dataclasses
+    import shutil
+
+    from safetensors.torch import load_file
+
+    from s2g_bench.data.generate import DataConfig, generate
+    from s2g_bench.errors import ConfigError
+    from s2g_bench.train.teacher import TrainConfig, train_teacher
+
+    data = tmp_path / "data"
+    generate(
+        data,
+        DataConfig(samples={"train": 8, "val": 2, "test": 0}, samples_per_shard=8),
+        progress=False,
+    )
+    plain = TrainConfig(
+        data=str(data),
+        out=str(tmp_path / "plain"),
+        model=TeacherConfig(widths=(4, 8, 8, 16), mask_head=True),
+        epochs=3,
+        batch_size=4,
+        threads=1,
+        val_limit=2,
+        hflip=True,
+    )
+    swa = dataclasses.replace(plain, out=str(tmp_path / "swa"), swa_start=1, swa_every=1)
+
+    def weights(json_path):
+        return {
+            k: v
+            for k, v in load_file(str(json_path.with_suffix(".safetensors"))).items()
+            if k.startswith("model.")
+        }
+
+    full = train_teacher(swa, progress=False)
+    record = json.loads(full.read_text())
+    lrs = [
+        json.loads((tmp_path / "swa" / f"ckpt-00{e}.json").read_text())["optimizer_param_groups"][
+            0
+        ]["lr"]
+        for e in (1, 2)
+    ]
+    assert lrs[0] == lrs[1] > 0  # held from epoch 1 on (a plain run decays it towards 0)
+    last = record["history"][-1]
+    assert last["swa_snapshots"] >= 2 and "val_last_iterate" in last and "val" in last
+    plain_last = train_teacher(plain, progress=False)
+    plain_lr = json.loads(plain_last.read_text())["optimizer_param_groups"][0]["lr"]
+    assert plain_lr < lrs[0]
+    # Resumed in the middle of the average.
+    (tmp_path / "resumed").mkdir()
+    for name in ("ckpt-000", "ckpt-001"):
+        for ext in (".json", ".safetensors"):
+            shutil.copy(tmp_path / "swa" / f"{name}{ext}", tmp_path / "resumed" / f"{name}{ext}")
+    resumed = train_teacher(dataclasses.replace(swa, out=str(tmp_path / "resumed")), progress=False)
+    # Branched from the plain run's first epoch.
+    point = tmp_path / "plain" / "ckpt-000.json"
+    branch = dataclasses.replace(swa, out=str(tmp_path / "branch"))
+    branched = train_teacher(branch, progress=False, branch_from=point)
+    assert json.loads(branched.read_text())["branched_from"]["epoch"] == 0
+    want = weights(full)
+    for other in (resumed, branched):
+        got = weights(other)
+        assert got.keys() == want.keys()
+        for key in want:
+            torch.testing.assert_close(got[key], want[key], rtol=0, atol=0)
+    assert any(not torch.equal(want[k], v) for k, v in weights(plain_last).items())
+    # A branch point inside SWA, or another run's config, is refused.
+    with pytest.raises(ConfigError, match="after SWA starts"):
+        late = dataclasses.replace(swa, out=str(tmp_path / "late"))
+        train_teacher(late, progress=False, branch_from=tmp_path / "swa" / "ckpt-001.json")
+    with pytest.raises(ConfigError, match="another config"):
+        other = dataclasses.replace(swa, out=str(tmp_path / "other"), lr=1e-3)
+        train_teacher(other, progress=False, branch_from=point)
+    with pytest.raises(ConfigError, match="swa_start"):
+        train_teacher(dataclasses.replace(swa, swa_start=3), progress=False)

@@ -87,11 +87,20 @@ def save_checkpoint(
     model: torch.nn.Module,
     optimizer: torch.optim.Optimizer,
     state: dict[str, Any],
+    extra: dict[str, torch.Tensor] | None = None,
 ) -> Path:
-    """Writes the checkpoint of a finished ``epoch``; returns its JSON path."""
+    """Writes the checkpoint of a finished ``epoch``; returns its JSON path.
+
+    ``extra`` tensors (a run's other state, such as a weight average) are stored under their
+    own names, which must not start with ``model.``, ``optim.`` or ``rng.``.
+    """
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
-    tensors = {f"model.{k}": v for k, v in model.state_dict().items()}
+    extra = extra or {}
+    clash = [k for k in extra if k.split(".", 1)[0] in ("model", "optim", "rng")]
+    if clash:
+        raise ValueError(f"extra checkpoint tensors use reserved names: {clash}")
+    tensors = {**extra, **{f"model.{k}": v for k, v in model.state_dict().items()}}
     opt = optimizer.state_dict()
     scalars: dict[str, dict[str, Any]] = {}
     for pid, pstate in opt["state"].items():

@@ -47,8 +47,10 @@ def _cmd_train(args: argparse.Namespace) -> int:
         distill_from=tuple(args.distill_from),
         distill_weight=args.distill_weight,
         distill_novel=args.distill_novel,
+        swa_start=args.swa_start,
+        swa_every=args.swa_every,
     )
-    last = train_teacher(cfg, progress=not args.quiet)
+    last = train_teacher(cfg, progress=not args.quiet, branch_from=args.branch_from)
     if args.export:
         model = Teacher(model_cfg)
         record = load_checkpoint(last, model)
@@ -67,6 +69,8 @@ def _cmd_train(args: argparse.Namespace) -> int:
             "history": record["history"],
             "command": " ".join(["s2g-bench", *sys.argv[1:]]),
         }
+        if "branched_from" in record:
+            card["branched_from"] = record["branched_from"]
         export_teacher(model, Path(args.export), card)
         print(f"exported {args.export}")
     return 0
@@ -195,6 +199,24 @@ def add_subcommands(sub: argparse._SubParsersAction) -> None:
         metavar="SHARE",
         help="share of training samples asked about a word naming no category instead, "
         "trained toward the --distill-from teachers' maps for it",
+    )
+    p.add_argument(
+        "--swa-start",
+        type=int,
+        default=None,
+        metavar="EPOCH",
+        help="stochastic weight averaging from this epoch: the learning rate held there, the "
+        "weights averaged, the run ending with their mean (BatchNorm recomputed)",
+    )
+    p.add_argument(
+        "--swa-every", type=int, default=50, metavar="STEPS", help="steps between SWA snapshots"
+    )
+    p.add_argument(
+        "--branch-from",
+        default=None,
+        metavar="CKPT",
+        help="start from this checkpoint JSON of a run with the same config but for the SWA "
+        "flags, taken before SWA starts (its epochs are this run's, step for step)",
     )
     p.add_argument("--export", default=None, help="write the final weights and card here")
     p.add_argument("--quiet", action="store_true")

@@ -28,12 +28,13 @@ from s2g_bench.data.augment import (
     mirror_masks,
 )
 from s2g_bench.data.dataset import GraspDataset, make_loader
-from s2g_bench.errors import ConfigError
+from s2g_bench.errors import CheckpointError, ConfigError
 from s2g_bench.models.teacher import Teacher, TeacherConfig
 from s2g_bench.train.checkpoint import (
     latest_checkpoint,
     load_checkpoint,
     machine_record,
+    read_checkpoint,
     save_checkpoint,
 )
 from s2g_bench.train.distill import (
@@ -97,6 +98,14 @@ class TrainConfig:
             ``distill_from`` teachers' maps for it alone (no ground truth exists for it; the
             distillation loss still weights the quality at the sample's own ground-truth
             positives, as for its own instruction).
+        swa_start: Stochastic weight averaging (:mod:`s2g_bench.train.swa`) from this epoch
+            on: the learning rate holds at the cosine schedule's value at the epoch's first
+            step, the weights are averaged every ``swa_every`` steps, and the final checkpoint
+            holds their mean with BatchNorm statistics recomputed over the train split (what
+            ``--export`` ships; its last history entry also scores the last iterate). Before
+            it the run is the plain one, step for step, so a run can branch from a plain run's
+            checkpoint of an earlier epoch (``train_teacher(branch_from=...)``). None: off.
+        swa_every: Steps between SWA's weight snapshots.
     """
 
     data: str
@@ -120,6 +129,8 @@ class TrainConfig:
     distill_from: tuple[str, ...] = ()
     distill_weight: float = 1.0
     distill_novel: float = 0.0
+    swa_start: int | None = None
+    swa_every: int = 50
 
     def to_json(self) -> dict[str, Any]:
         d = asdict(self)
@@ -139,7 +150,13 @@ _OLD_DEFAULTS = {
     "distill_from": [],
     "distill_weight": 1.0,
     "distill_novel": 0.0,
+    "swa_start": None,
+    "swa_every": 50,
 }
+
+# Fields that act only from ``swa_start`` on: a run may branch from a checkpoint of another
+# run that differs in these alone, taken before either run's SWA begins.
+_SWA_FIELDS = ("swa_start", "swa_every")
 
 POSITIVE_WEIGHT = 10.0  # weight of the quality map's positive pixels
 
@@ -198,17 +215,24 @@ def token_noise_factor(features: torch.Tensor) -> torch.Tensor:
     return (vectors * values.clamp(min=0).sqrt()).float()
 
 
-def _same_run(stored: dict[str, Any], cfg: TrainConfig) -> bool:
-    """Whether a stored run's ``train_config`` is ``cfg`` (the run folder may have moved)."""
+def _same_run(stored: dict[str, Any], cfg: TrainConfig, ignore: tuple[str, ...] = ()) -> bool:
+    """Whether a stored run's ``train_config`` is ``cfg`` (the run folder may have moved),
+    apart from the fields in ``ignore``."""
     now = json.loads(json.dumps(cfg.to_json()))  # as stored: tuples become lists
     stored = {**_OLD_DEFAULTS, **stored, "out": cfg.out}
+    for name in ignore:
+        stored.pop(name, None)
+        now.pop(name, None)
     # The model's missing fields get the values TeacherConfig.from_json gives old cards.
     model = TeacherConfig.from_json(stored.get("model", {})).to_json()
     stored["model"] = json.loads(json.dumps(model))
     return stored == now
 
 
-def _lr_at(step: int, total: int, peak: float) -> float:
+def _lr_at(step: int, total: int, peak: float, hold_from: int | None = None) -> float:
+    """Linear warm-up, then cosine decay to 0 at ``total``; held from step ``hold_from`` on."""
+    if hold_from is not None:
+        step = min(step, hold_from)
     warm = min(200, max(1, total // 10))
     if step < warm:
         return peak * (step + 1) / warm
@@ -248,9 +272,42 @@ def _mirror_targets(
     return torch.cat([maps, masks], dim=1)
 
 
-def train_teacher(cfg: TrainConfig, progress: bool = True) -> Path:
-    """Trains (or resumes) a teacher; returns the newest checkpoint's JSON path."""
+def _branch_point(branch_from: Path, cfg: TrainConfig) -> dict[str, Any]:
+    """Checks that ``cfg``'s run passes through checkpoint ``branch_from`` of another run: the
+    configs agree but for SWA's fields and neither run's SWA has begun by then. Returns the
+    checkpoint's record."""
+    try:
+        record = json.loads(Path(branch_from).read_text())
+        stored, epoch = record["train_config"], record["epoch"]
+    except (OSError, json.JSONDecodeError, KeyError) as exc:
+        raise CheckpointError(f"{branch_from}: not a teacher checkpoint ({exc})") from exc
+    if not _same_run(stored, cfg, ignore=_SWA_FIELDS):
+        raise ConfigError(f"{branch_from} is from a run with another config; cannot branch")
+    for start in (stored.get("swa_start"), cfg.swa_start):
+        if start is not None and epoch + 1 > start:
+            raise ConfigError(
+                f"{branch_from} ends epoch {epoch}, after SWA starts at epoch {start}; "
+                "branch from an earlier checkpoint"
+            )
+    if epoch + 1 >= cfg.epochs:
+        raise ConfigError(f"{branch_from} ends epoch {epoch}: nothing of {cfg.epochs} is left")
+    return record
+
+
+def train_teacher(
+    cfg: TrainConfig, progress: bool = True, branch_from: str | Path | None = None
+) -> Path:
+    """Trains (or resumes) a teacher; returns the newest checkpoint's JSON path.
+
+    Args:
+        cfg: The run.
+        progress: Show a progress bar.
+        branch_from: A checkpoint JSON of another run to start from when ``cfg.out`` holds
+            none yet (:func:`_branch_point` says which); ignored once the run has its own.
+    """
     from tqdm import tqdm
+
+    from s2g_bench.train.swa import WeightAverage, recompute_batchnorm
 
     if cfg.epochs < 1:
         raise ConfigError(f"epochs must be >= 1, got {cfg.epochs}")
@@ -270,6 +327,12 @@ def train_teacher(cfg: TrainConfig, progress: bool = True) -> Path:
         raise ConfigError("distill_novel needs teachers to distil from (distill_from)")
     if cfg.distill_novel > 0 and cfg.model.two_stream:
         raise ConfigError("distill_novel is not supported for two-stream teachers")
+    if cfg.swa_start is not None and not 1 <= cfg.swa_start < cfg.epochs:
+        raise ConfigError(
+            f"swa_start must be an epoch in [1, {cfg.epochs - 1}], got {cfg.swa_start}"
+        )
+    if cfg.swa_every < 1:
+        raise ConfigError(f"swa_every must be >= 1 step, got {cfg.swa_every}")
     torch.set_num_threads(cfg.threads)
     out = Path(cfg.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -278,6 +341,8 @@ def train_teacher(cfg: TrainConfig, progress: bool = True) -> Path:
     optimizer = torch.optim.AdamW(model.parameters(), lr=cfg.lr, weight_decay=cfg.weight_decay)
     history: list[dict[str, Any]] = []
     start = 0
+    average = WeightAverage()
+    branched = None
     last = latest_checkpoint(out)
     if last is not None:
         # Configs first, so another architecture is named as such, not as unfitting weights.
@@ -289,6 +354,19 @@ def train_teacher(cfg: TrainConfig, progress: bool = True) -> Path:
             raise ConfigError(f"{out} holds a run with another config; pick a new --out")
         record = load_checkpoint(last, model, optimizer)
         start, history = record["epoch"] + 1, record["history"]
+        branched = record.get("branched_from")
+        swa_state = {k[4:]: v for k, v in read_checkpoint(last)[1].items() if k[:4] == "swa."}
+        if swa_state:
+            average.load_state_dict(swa_state)
+    elif branch_from is not None:
+        point = _branch_point(Path(branch_from), cfg)
+        record = load_checkpoint(branch_from, model, optimizer)
+        start, history = record["epoch"] + 1, record["history"]
+        branched = {
+            "checkpoint": str(branch_from),
+            "epoch": point["epoch"],
+            "sha256": point["sha256"],
+        }
     m = cfg.model
     train = GraspDataset(cfg.data, "train", m.crop, m.map_scale, cfg.train_limit, m.depth)
     val = GraspDataset(cfg.data, "val", m.crop, m.map_scale, cfg.val_limit, m.depth)
@@ -310,6 +388,7 @@ def train_teacher(cfg: TrainConfig, progress: bool = True) -> Path:
     affine = cfg.affine_degrees > 0 or cfg.affine_zoom > 1
     steps_per_epoch = len(list(make_loader(train, cfg.batch_size, 0).batch_sampler))
     total = steps_per_epoch * cfg.epochs
+    hold = None if cfg.swa_start is None else cfg.swa_start * steps_per_epoch
     for epoch in range(start, cfg.epochs):
         model.train()
         loader = make_loader(train, cfg.batch_size, seed=cfg.seed * 1000 + epoch)
@@ -325,7 +404,7 @@ def train_teacher(cfg: TrainConfig, progress: bool = True) -> Path:
         bar = tqdm(loader, desc=f"epoch {epoch + 1}/{cfg.epochs}", disable=not progress)
         for k, batch in enumerate(bar):
             for group in optimizer.param_groups:
-                group["lr"] = _lr_at(epoch * steps_per_epoch + k, total, cfg.lr)
+                group["lr"] = _lr_at(epoch * steps_per_epoch + k, total, cfg.lr, hold)
             images, maps, masks = batch["images"], batch["maps"], batch["target_masks"]
             texts = batch["instructions"]
             if group_texts is not None:
@@ -384,22 +463,31 @@ def train_teacher(cfg: TrainConfig, progress: bool = True) -> Path:
             optimizer.zero_grad(set_to_none=True)
             loss.backward()
             optimizer.step()
+            step = epoch * steps_per_epoch + k
+            if hold is not None and step >= hold and (step - hold + 1) % cfg.swa_every == 0:
+                average.add(model)
             losses.append(float(loss.detach()))
             bar.set_postfix(loss=f"{np.mean(losses[-50:]):.4f}")
         from s2g_bench.train.evaluate import evaluate_model
 
-        metrics = evaluate_model(model, val, progress=False)["aggregated"]
-        history.append(
-            {
-                "epoch": epoch,
-                "train_loss": float(np.mean(losses)),
-                "val": metrics,
-                "seconds": round(time.time() - t0, 1),
-                "machine": machine_record(),
-            }
-        )
+        entry: dict[str, Any] = {"epoch": epoch, "train_loss": float(np.mean(losses))}
+        if hold is not None and epoch == cfg.epochs - 1:  # the run ends with the average
+            entry["val_last_iterate"] = evaluate_model(model, val, progress=False)["aggregated"]
+            if average.count == 0:  # fewer steps than swa_every: the last weights alone
+                average.add(model)
+            model.load_state_dict(average.weights(model))
+            recompute_batchnorm(model, train, cfg.batch_size)
+            entry["swa_snapshots"] = average.count
+        entry["val"] = evaluate_model(model, val, progress=False)["aggregated"]
+        entry["seconds"] = round(time.time() - t0, 1)
+        entry["machine"] = machine_record()
+        history.append(entry)
         print(json.dumps(history[-1]), flush=True)
-        last = save_checkpoint(
-            out, epoch, model, optimizer, {"train_config": cfg.to_json(), "history": history}
-        )
+        state = {"train_config": cfg.to_json(), "history": history}
+        if branched is not None:
+            state["branched_from"] = branched
+        extra = {f"swa.{k}": v for k, v in average.state_dict().items()} if hold is not None else {}
+        last = save_checkpoint(out, epoch, model, optimizer, state, extra)
+    if last is None:
+        raise ConfigError(f"{out}: no epoch was trained")  # unreachable with epochs >= 1
     return last
