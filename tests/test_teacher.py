@@ -21,6 +21,15 @@ from s2g_bench.train.teacher import map_loss, mask_loss
 GOLDEN = Path(__file__).parent / "golden" / "teacher_outputs.safetensors"
 
 
+def _tiny_data(folder: Path, train: int, val: int = 2, test: int = 2) -> Path:
+    """A generated dataset of a few samples, each split one shard."""
+    from s2g_bench.data.generate import DataConfig, generate
+
+    samples = {"train": train, "val": val, "test": test}
+    generate(folder, DataConfig(samples=samples, samples_per_shard=max(train, 1)), progress=False)
+    return folder
+
+
 def _images(n: int = 2, seed: int = 0) -> torch.Tensor:
     g = torch.Generator().manual_seed(seed)
     return torch.randint(0, 256, (n, 3, 224, 224), generator=g, dtype=torch.uint8)
@@ -301,15 +310,9 @@ def test_training_resumes_where_it_stopped(tmp_path, mask_head, two_stream):
 
     from safetensors.torch import load_file
 
-    from s2g_bench.data.generate import DataConfig, generate
     from s2g_bench.train.teacher import TrainConfig, train_teacher
 
-    data = tmp_path / "data"
-    generate(
-        data,
-        DataConfig(samples={"train": 6, "val": 2, "test": 2}, samples_per_shard=6),
-        progress=False,
-    )
+    data = _tiny_data(tmp_path / "data", train=6)
     small = TeacherConfig(
         widths=(4, 8, 8, 16), mask_head=mask_head, depth=two_stream, two_stream=two_stream
     )
@@ -448,16 +451,10 @@ def test_swa_run_branches_and_resumes_step_for_step(tmp_path):
 
     from safetensors.torch import load_file
 
-    from s2g_bench.data.generate import DataConfig, generate
     from s2g_bench.errors import ConfigError
     from s2g_bench.train.teacher import TrainConfig, train_teacher
 
-    data = tmp_path / "data"
-    generate(
-        data,
-        DataConfig(samples={"train": 8, "val": 2, "test": 0}, samples_per_shard=8),
-        progress=False,
-    )
+    data = _tiny_data(tmp_path / "data", train=8, test=0)
     plain = TrainConfig(
         data=str(data),
         out=str(tmp_path / "plain"),
