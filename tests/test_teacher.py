@@ -476,12 +476,8 @@ def test_swa_run_branches_and_resumes_step_for_step(tmp_path):
 
     full = train_teacher(swa, progress=False)
     record = json.loads(full.read_text())
-    lrs = [
-        json.loads((tmp_path / "swa" / f"ckpt-00{e}.json").read_text())["optimizer_param_groups"][
-            0
-        ]["lr"]
-        for e in (1, 2)
-    ]
+    groups = [json.loads((tmp_path / "swa" / f"ckpt-00{e}.json").read_text()) for e in (1, 2)]
+    lrs = [g["optimizer_param_groups"][0]["lr"] for g in groups]
     assert lrs[0] == lrs[1] > 0  # held from epoch 1 on (a plain run decays it towards 0)
     last = record["history"][-1]
     assert last["swa_snapshots"] >= 2 and "val_last_iterate" in last and "val" in last

@@ -272,10 +272,9 @@ def _mirror_targets(
     return torch.cat([maps, masks], dim=1)
 
 
-def _branch_point(branch_from: Path, cfg: TrainConfig) -> dict[str, Any]:
+def _check_branch_point(branch_from: Path, cfg: TrainConfig) -> None:
     """Checks that ``cfg``'s run passes through checkpoint ``branch_from`` of another run: the
-    configs agree but for SWA's fields and neither run's SWA has begun by then. Returns the
-    checkpoint's record."""
+    configs agree but for SWA's fields and neither run's SWA has begun by then."""
     try:
         record = json.loads(Path(branch_from).read_text())
         stored, epoch = record["train_config"], record["epoch"]
@@ -291,7 +290,6 @@ def _branch_point(branch_from: Path, cfg: TrainConfig) -> dict[str, Any]:
             )
     if epoch + 1 >= cfg.epochs:
         raise ConfigError(f"{branch_from} ends epoch {epoch}: nothing of {cfg.epochs} is left")
-    return record
 
 
 def train_teacher(
@@ -303,7 +301,7 @@ def train_teacher(
         cfg: The run.
         progress: Show a progress bar.
         branch_from: A checkpoint JSON of another run to start from when ``cfg.out`` holds
-            none yet (:func:`_branch_point` says which); ignored once the run has its own.
+            none yet (:func:`_check_branch_point` says which); ignored once the run has its own.
     """
     from tqdm import tqdm
 
@@ -355,18 +353,17 @@ def train_teacher(
         record = load_checkpoint(last, model, optimizer)
         start, history = record["epoch"] + 1, record["history"]
         branched = record.get("branched_from")
-        swa_state = {k[4:]: v for k, v in read_checkpoint(last)[1].items() if k[:4] == "swa."}
-        if swa_state:
-            average.load_state_dict(swa_state)
+        if cfg.swa_start is not None:  # the average so far (plain runs store none)
+            tensors = read_checkpoint(last)[1]
+            swa_state = {k[4:]: v for k, v in tensors.items() if k.startswith("swa.")}
+            if swa_state:
+                average.load_state_dict(swa_state)
     elif branch_from is not None:
-        point = _branch_point(Path(branch_from), cfg)
+        _check_branch_point(Path(branch_from), cfg)
         record = load_checkpoint(branch_from, model, optimizer)
         start, history = record["epoch"] + 1, record["history"]
-        branched = {
-            "checkpoint": str(branch_from),
-            "epoch": point["epoch"],
-            "sha256": point["sha256"],
-        }
+        branched = {"checkpoint": str(branch_from), "epoch": record["epoch"]}
+        branched["sha256"] = record["sha256"]
     m = cfg.model
     train = GraspDataset(cfg.data, "train", m.crop, m.map_scale, cfg.train_limit, m.depth)
     val = GraspDataset(cfg.data, "val", m.crop, m.map_scale, cfg.val_limit, m.depth)
