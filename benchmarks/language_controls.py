@@ -34,10 +34,15 @@ from s2g_bench.data.dataset import GraspDataset
 from s2g_bench.train.evaluate import predict_split
 
 
-def on_object(ds: GraspDataset, rect: np.ndarray, scene: int, obj: int) -> bool:
+def object_under(ds: GraspDataset, rect: np.ndarray, scene: int) -> int:
+    """The segmentation id under ``rect``'s centre: an object of ``scene``, or -1 off them."""
     u = int(np.clip(np.floor(rect[0]), 0, ds.masks.shape[2] - 1))
     v = int(np.clip(np.floor(rect[1]), 0, ds.masks.shape[1] - 1))
-    return bool(ds.masks[scene, v, u] == obj)
+    return int(ds.masks[scene, v, u])
+
+
+def on_object(ds: GraspDataset, rect: np.ndarray, scene: int, obj: int) -> bool:
+    return object_under(ds, rect, scene) == obj
 
 
 def selection_and_geometry(ok: list[bool], on: list[bool], splits: list[str]) -> dict:

@@ -11,6 +11,9 @@ For every sample (clean image, the true text), beside the metric's success of th
   perfect. For the no-language ablation this is the geometry of a grasp map the words never
   touched.
 
+- ``missed_to``: where the other top-1 centres land, as counts: on an object of a seen
+  category, on another object of an unseen one, or off the objects (``table``).
+
 Prints JSON (``--out`` also writes it; ``metrics`` holds S, U and H); ``--by-category`` adds
 the per-category rows.
 
@@ -38,12 +41,13 @@ from pathlib import Path
 
 import numpy as np
 import torch
-from language_controls import on_object, selection_and_geometry
+from language_controls import object_under, selection_and_geometry
 from teacher_args import split_for, teacher_parser
 
 from s2g_bench.bench.metrics import grasp_success, seen_unseen
 from s2g_bench.data.dataset import GraspDataset, make_loader
 from s2g_bench.models.postprocess import maps_to_image_rects
+from s2g_bench.sim.objects.library import category_info
 from s2g_bench.train.policy import load_teacher
 
 
@@ -67,12 +71,14 @@ def breakdown(model, ds: GraspDataset, by_category: bool = False, gate=None) -> 
     rows = []
     for i, s in enumerate(ds.samples):
         gts = ds.target_rects(i)
+        under = object_under(ds, top1[i], s["scene"])
         rows.append(
             {
                 "target": s["target"],
                 "split": s["category_split"],
                 "ok": grasp_success(top1[i], gts),
-                "on": on_object(ds, top1[i], s["scene"], s["object"]),
+                "on": under == s["object"],
+                "landed": _landed(ds, s, under),
                 "oracle": grasp_success(oracle[i], gts),
             }
         )
@@ -82,6 +88,8 @@ def breakdown(model, ds: GraspDataset, by_category: bool = False, gate=None) -> 
         mine = [r for r in rows if r["split"] == split]
         entry["success"] = _rate(mine, "ok")
         entry["oracle_selection_success"] = _rate(mine, "oracle")
+        landed = [r["landed"] for r in mine if not r["on"]]
+        entry["missed_to"] = {k: landed.count(k) for k in ("seen", "unseen", "table")}
     result: dict = {"metrics": seen_unseen([r["ok"] for r in rows], splits), "by_split": out}
     if by_category:
         groups: dict[str, list[dict]] = defaultdict(list)
@@ -145,6 +153,15 @@ class OnePath:
     def __call__(self, images, tokens, mask, image_index=None) -> dict[str, torch.Tensor]:
         out = self.teacher(images, tokens, mask, image_index=image_index)
         return {"maps": out["path_maps"][self.path]}
+
+
+def _landed(ds: GraspDataset, sample: dict, under: int) -> str:
+    """``"seen"`` or ``"unseen"``, the split of the object's category under the centre, or
+    ``"table"`` off the scene's objects."""
+    objects = ds.scene_objects[sample["scene"]]
+    if not 0 <= under < len(objects):
+        return "table"
+    return category_info(objects[under]).split
 
 
 def _rate(rows: list[dict], key: str) -> float | None:
