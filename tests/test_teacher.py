@@ -331,6 +331,7 @@ def test_training_resumes_where_it_stopped(tmp_path, mask_head, two_stream):
             affine_degrees=15.0,
             affine_zoom=1.15,
             group_commands=0.5,
+            unnamed_categories=12,
             text_noise=0.5,
         )
 

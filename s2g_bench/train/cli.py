@@ -42,6 +42,7 @@ def _cmd_train(args: argparse.Namespace) -> int:
         affine_degrees=args.affine[0] if args.affine else 0.0,
         affine_zoom=args.affine[1] if args.affine else 1.0,
         group_commands=args.group_commands,
+        unnamed_categories=args.unnamed_categories,
         mask_weight=args.mask_weight,
         text_noise=args.text_noise,
         distill_from=tuple(args.distill_from),
@@ -135,6 +136,13 @@ def add_subcommands(sub: argparse._SubParsersAction) -> None:
         default=0.0,
         metavar="SHARE",
         help="ask this share of samples for their target by its super-category (where unique)",
+    )
+    p.add_argument(
+        "--unnamed-categories",
+        type=int,
+        default=0,
+        metavar="K",
+        help="never name K seen categories in training (a word naming nothing instead)",
     )
     p.add_argument(
         "--affine",

@@ -46,6 +46,7 @@ from s2g_bench.train.distill import (
     novel_words,
 )
 from s2g_bench.train.group_commands import group_instructions
+from s2g_bench.train.unnamed_categories import unnamed_categories, unnamed_instructions
 
 
 @dataclass(frozen=True)
@@ -78,6 +79,10 @@ class TrainConfig:
             5)``) asked for their target by its super-category instead of its name ("grasp the
             workshop tool"), where it is the one object of its group in the scene
             (:mod:`s2g_bench.train.group_commands`); same ground truth. 0: never.
+        unnamed_categories: This many seen categories (drawn from ``(seed, 6)``) are never
+            named in training: their commands name them by a word naming nothing in the
+            benchmark, fixed per sample (:mod:`s2g_bench.train.unnamed_categories`, a probe
+            of mutual exclusivity); same ground truth. 0: none.
         mask_weight: Weight of the target-mask loss (:func:`mask_loss`; models with
             ``mask_head`` only).
         text_noise: Gaussian noise on every real token of the frozen MiniLM features in
@@ -124,6 +129,7 @@ class TrainConfig:
     affine_degrees: float = 0.0
     affine_zoom: float = 1.0
     group_commands: float = 0.0
+    unnamed_categories: int = 0
     mask_weight: float = 1.0
     text_noise: float = 0.0
     distill_from: tuple[str, ...] = ()
@@ -145,6 +151,7 @@ _OLD_DEFAULTS = {
     "affine_degrees": 0.0,
     "affine_zoom": 1.0,
     "group_commands": 0.0,
+    "unnamed_categories": 0,
     "mask_weight": 1.0,
     "text_noise": 0.0,
     "distill_from": [],
@@ -319,6 +326,7 @@ def train_teacher(
         raise ConfigError(f"affine_zoom must be a finite factor >= 1, got {cfg.affine_zoom}")
     if not 0 <= cfg.group_commands <= 1:
         raise ConfigError(f"group_commands must be a share in [0, 1], got {cfg.group_commands}")
+    unnamed = unnamed_categories(cfg.unnamed_categories, cfg.seed)  # checks the count
     if not 0 <= cfg.distill_novel <= 1:
         raise ConfigError(f"distill_novel must be a share in [0, 1], got {cfg.distill_novel}")
     if cfg.distill_novel > 0 and not cfg.distill_from:
@@ -382,6 +390,7 @@ def train_teacher(
         if cfg.group_commands > 0
         else None
     )
+    unnamed_texts = unnamed_instructions(train.samples, unnamed, cfg.seed) if unnamed else None
     affine = cfg.affine_degrees > 0 or cfg.affine_zoom > 1
     steps_per_epoch = len(list(make_loader(train, cfg.batch_size, 0).batch_sampler))
     total = steps_per_epoch * cfg.epochs
@@ -409,6 +418,9 @@ def train_teacher(
                 alt = [group_texts[i] for i in batch["index"].tolist()]
                 pairs = zip(texts, alt, asked, strict=True)
                 texts = [swap if ask and swap else text for text, swap, ask in pairs]
+            if unnamed_texts is not None:  # after the group commands: never named at all
+                alt = [unnamed_texts[i] for i in batch["index"].tolist()]
+                texts = [swap or text for text, swap in zip(texts, alt, strict=True)]
             soft = None if distill_targets is None else distill_targets[batch["index"]]
             novel = None
             if novel_targets is not None:
