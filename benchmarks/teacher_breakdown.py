@@ -12,7 +12,11 @@ For every sample (clean image, the true text), beside the metric's success of th
   touched.
 
 - ``missed_to``: where the other top-1 centres land, as counts: on an object of a seen
-  category, on another object of an unseen one, or off the objects (``table``).
+  category, on another object of an unseen one, or off the objects (``table``). With
+  ``--mark CATEGORY ...`` also ``marked``, those on an object of the marked categories, beside
+  ``marked_distractors``, the marked share of the objects other than the target in the same
+  samples' scenes (``--mark-unnamed K SEED``: the K categories that
+  ``train-teacher --unnamed-categories K --seed SEED`` never names).
 
 Prints JSON (``--out`` also writes it; ``metrics`` holds S, U and H); ``--by-category`` adds
 the per-category rows.
@@ -49,12 +53,16 @@ from s2g_bench.data.dataset import GraspDataset, make_loader
 from s2g_bench.models.postprocess import maps_to_image_rects
 from s2g_bench.sim.objects.library import category_info
 from s2g_bench.train.policy import load_teacher
+from s2g_bench.train.unnamed_categories import unnamed_categories
 
 
 @torch.no_grad()
-def breakdown(model, ds: GraspDataset, by_category: bool = False, gate=None) -> dict:
+def breakdown(
+    model, ds: GraspDataset, by_category: bool = False, gate=None, marked: frozenset = frozenset()
+) -> dict:
     """The figures of the module docstring for one teacher on ``ds`` (``gate``: the teacher
-    whose target mask gates its quality, or None)."""
+    whose target mask gates its quality, or None; ``marked``: the categories ``--mark``
+    names)."""
     top1 = np.zeros((len(ds), 5), np.float32)
     oracle = top1.copy()
     for batch in make_loader(ds, 32, seed=None):
@@ -79,6 +87,8 @@ def breakdown(model, ds: GraspDataset, by_category: bool = False, gate=None) -> 
                 "ok": grasp_success(top1[i], gts),
                 "on": under == s["object"],
                 "landed": _landed(ds, s, under),
+                "on_marked": under != s["object"] and _category(ds, s, under) in marked,
+                "marked_share": _marked_share(ds, s, marked),
                 "oracle": grasp_success(oracle[i], gts),
             }
         )
@@ -90,6 +100,12 @@ def breakdown(model, ds: GraspDataset, by_category: bool = False, gate=None) -> 
         entry["oracle_selection_success"] = _rate(mine, "oracle")
         landed = [r["landed"] for r in mine if not r["on"]]
         entry["missed_to"] = {k: landed.count(k) for k in ("seen", "unseen", "table")}
+        if marked:
+            entry["missed_to"]["marked"] = sum(r["on_marked"] for r in mine)
+            entry["missed_to"]["marked_distractors"] = float(
+                np.sum([r["marked_share"][0] for r in mine])
+                / max(1, np.sum([r["marked_share"][1] for r in mine]))
+            )
     result: dict = {"metrics": seen_unseen([r["ok"] for r in rows], splits), "by_split": out}
     if by_category:
         groups: dict[str, list[dict]] = defaultdict(list)
@@ -155,13 +171,23 @@ class OnePath:
         return {"maps": out["path_maps"][self.path]}
 
 
+def _category(ds: GraspDataset, sample: dict, under: int) -> str | None:
+    """The category of object ``under`` of the sample's scene, None off its objects."""
+    objects = ds.scene_objects[sample["scene"]]
+    return objects[under] if 0 <= under < len(objects) else None
+
+
 def _landed(ds: GraspDataset, sample: dict, under: int) -> str:
     """``"seen"`` or ``"unseen"``, the split of the object's category under the centre, or
     ``"table"`` off the scene's objects."""
-    objects = ds.scene_objects[sample["scene"]]
-    if not 0 <= under < len(objects):
-        return "table"
-    return category_info(objects[under]).split
+    category = _category(ds, sample, under)
+    return "table" if category is None else category_info(category).split
+
+
+def _marked_share(ds: GraspDataset, sample: dict, marked: frozenset) -> tuple[int, int]:
+    """(marked, all) objects of the sample's scene other than its target."""
+    others = [c for k, c in enumerate(ds.scene_objects[sample["scene"]]) if k != sample["object"]]
+    return sum(c in marked for c in others), len(others)
 
 
 def _rate(rows: list[dict], key: str) -> float | None:
@@ -176,12 +202,25 @@ def main() -> None:
     ap.add_argument("--average", action="store_true", help="score the mean of their maps")
     ap.add_argument("--each-path", action="store_true", help="also each path of two-stream ones")
     ap.add_argument("--out", default=None, help="also write the JSON here")
+    ap.add_argument("--mark", nargs="+", default=[], help="count misses on these categories")
+    ap.add_argument(
+        "--mark-unnamed",
+        nargs=2,
+        type=int,
+        metavar=("K", "SEED"),
+        help="mark the categories train-teacher --unnamed-categories K --seed SEED never names",
+    )
     args = ap.parse_args()
+    marked = set(args.mark)
+    if args.mark_unnamed:
+        marked |= set(unnamed_categories(*args.mark_unnamed))
+    for name in marked:
+        category_info(name)  # an unknown name fails here, naming the known ones
     torch.set_num_threads(args.threads)
     gate = load_teacher(args.gate_with).eval() if args.gate_with else None
     if gate is not None and not gate.cfg.mask_head:
         raise SystemExit(f"--gate-with {args.gate_with}: that teacher has no mask head")
-    result = {"split": args.split, "gate_with": args.gate_with}
+    result = {"split": args.split, "gate_with": args.gate_with, "marked": sorted(marked)}
     models = {name: load_teacher(name) for name in args.policy}
     if args.average:
         models = {"average": MapAverage(list(models.values()))}
@@ -192,7 +231,9 @@ def main() -> None:
                 models[f"{name}/{first}"] = OnePath(model, 0)
                 models[f"{name}/rgb"] = OnePath(model, 1)
     for name, model in models.items():
-        result[name] = breakdown(model, split_for(model, args), args.by_category, gate)
+        result[name] = breakdown(
+            model, split_for(model, args), args.by_category, gate, frozenset(marked)
+        )
     text = json.dumps(result, indent=1)
     print(text)
     if args.out:
