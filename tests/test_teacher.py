@@ -335,6 +335,11 @@ def test_training_resumes_where_it_stopped(tmp_path, mask_head, two_stream):
             text_noise=0.5,
         )
 
+    from s2g_bench.data.dataset import GraspDataset
+    from s2g_bench.train.unnamed_categories import unnamed_categories, unnamed_instructions
+
+    samples = GraspDataset(data, "train").samples
+    assert any(unnamed_instructions(samples, unnamed_categories(12, 0), 0))  # some renamed
     full = train_teacher(cfg(tmp_path / "a"), progress=False)
     (tmp_path / "b").mkdir()
     for name in ("ckpt-000.json", "ckpt-000.safetensors"):
