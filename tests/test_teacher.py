@@ -234,6 +234,31 @@ def test_mask_similarity_scores_text_free_pixels_against_the_cls():
         assert not torch.allclose(out["mask"][0], out["mask"][1])  # and the text moves it
 
 
+@pytest.mark.parametrize("similarity", [False, True], ids=["mask-head", "mask-similarity"])
+def test_decode_at_half_predicts_at_the_maps_own_resolution(similarity):
+    """``decode_at_half``: a third decoder stage takes the stem's skip, and its FiLM and the
+    grasp head run at half the crop, the maps' own size; by default the head runs at a quarter
+    and its maps are upsampled. Older cards read False."""
+    assert TeacherConfig.from_json({"mask_head": True}).decode_at_half is False
+    torch.manual_seed(0)
+    images = _images(1)
+    for half in (False, True):
+        cfg = TeacherConfig(
+            widths=(4, 8, 8, 16), mask_head=True, mask_similarity=similarity, decode_at_half=half
+        )
+        teacher = Teacher(cfg).eval()
+        assert len(teacher.decoder.smooth) == len(teacher.decoder_film) == (3 if half else 2)
+        assert teacher.head.body[0].in_channels == (4 if half else 8)
+        seen = []
+        teacher.head.register_forward_hook(lambda m, i, o, s=seen: s.append(tuple(o.shape[-2:])))
+        out = teacher(images, cls=torch.randn(1, 384))
+        assert seen == [(80, 112) if half else (40, 56)]
+        assert out["maps"].shape == (1, 4, 80, 112) and out["mask"].shape == (1, 80, 112)
+        if half:  # the text reaches the new stage through its FiLM
+            out["maps"].square().mean().backward()
+            assert teacher.decoder_film[-1].weight.grad.abs().sum() > 0
+
+
 def test_sentence_query_starts_from_minilms_sentence_embedding():
     """``sentence_query``: the first token is the mean of the text's real tokens (padding
     excluded), the rest unchanged; older cards read False."""

@@ -97,6 +97,9 @@ class TeacherConfig:
             embedding of the encoder's features (no text reaches them) and a projection of the
             [CLS], as LSeg scores pixels against a label's embedding, in place of the grasp
             head's fifth channel. Needs ``mask_head``; one image path.
+        decode_at_half: The decoder's last stage (with the stem's skip) and the grasp head run
+            at the maps' own resolution, half the crop's, instead of a quarter upsampled
+            twofold (GR-ConvNet and LGD predict at the input's).
     """
 
     widths: tuple[int, ...] = (16, 32, 64, 128)
@@ -112,6 +115,7 @@ class TeacherConfig:
     sentence_query: bool = False
     fusion_per_path: bool = False
     mask_similarity: bool = False
+    decode_at_half: bool = False
 
     def __post_init__(self) -> None:
         if self.mask_similarity and (not self.mask_head or self.two_stream):
@@ -137,6 +141,7 @@ class TeacherConfig:
             "sentence_query": False,
             "fusion_per_path": False,
             "mask_similarity": False,
+            "decode_at_half": False,
         }
         d = {**old, **new, **d}  # older cards
         return cls(**{k: tuple(v) if isinstance(v, list) else v for k, v in d.items()})
@@ -352,13 +357,14 @@ def _decoding(cfg: TeacherConfig) -> tuple[nn.Module, ...]:
     nn.init.zeros_(film.weight)
     nn.init.zeros_(film.bias)
     inject = conv_bn(c, c)
-    decoder = Decoder(cfg.widths)
-    stage_widths = cfg.widths[1:-1][::-1] if cfg.decoder_film else ()
+    decoder = Decoder(cfg.widths, to_half=cfg.decode_at_half)
+    first = 0 if cfg.decode_at_half else 1
+    stage_widths = cfg.widths[first:-1][::-1] if cfg.decoder_film else ()
     decoder_film = nn.ModuleList(nn.Linear(TOKEN_DIM, 2 * w) for w in stage_widths)
     for stage_film in decoder_film:
         nn.init.zeros_(stage_film.weight)
         nn.init.zeros_(stage_film.bias)
-    head = GraspHead(cfg.widths[1], 5 if cfg.mask_head and not cfg.mask_similarity else 4)
+    head = GraspHead(cfg.widths[first], 5 if cfg.mask_head and not cfg.mask_similarity else 4)
     return film, inject, decoder, decoder_film, head
 
 
@@ -405,9 +411,16 @@ def _decode(
     bottleneck = path.inject(_film(path.film, feats[-1], cls))
     films = [lambda x, f=f: _film(f, x, cls) for f in path.decoder_film]
     maps = path.head(path.decoder(bottleneck, feats[:-1], films or None))  # (B, 4|5, h/4, w/4)
+    # (h/2, w/2 with decode_at_half)
     if similarity is not None:
-        maps = torch.cat([maps, similarity(feats, cls)[:, None]], dim=1)
-    maps = F.interpolate(maps, scale_factor=2.0, mode="bilinear", align_corners=False)
+        logits = similarity(feats, cls)[:, None]
+        if logits.shape[-2:] != maps.shape[-2:]:
+            logits = F.interpolate(
+                logits, size=maps.shape[-2:], mode="bilinear", align_corners=False
+            )
+        maps = torch.cat([maps, logits], dim=1)
+    if maps.shape[-2:] != feats[0].shape[-2:]:  # a quarter of the crop, to the maps' half
+        maps = F.interpolate(maps, scale_factor=2.0, mode="bilinear", align_corners=False)
     if not mask_head:
         return maps, None
     mask = maps[:, 4]

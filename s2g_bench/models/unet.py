@@ -2,9 +2,9 @@
 
 The encoder halves the resolution four times (a stride-2 stem, then three stages of a stride-2
 and a plain 3x3 convolution) and keeps each stage's output as a skip; the decoder upsamples
-back to a quarter of the input resolution (the half-resolution stage would cost as much as the
-rest of the network on a CPU), each step a 1x1 projection added to the skip (as in a
-feature pyramid, cheaper than concatenation) and a 3x3 convolution. The text is injected at
+back to a quarter of the input resolution (by default) or to a half (``to_half``, the stem's
+skip too), each step a 1x1 projection added to the skip (as in a feature pyramid, cheaper than
+concatenation) and a 3x3 convolution. The text is injected at
 the bottleneck and, through the decoder's ``stage_hooks``, after each stage (see ``teacher.py``).
 """
 
@@ -50,16 +50,17 @@ class Encoder(nn.Module):
 
 
 class Decoder(nn.Module):
-    """Bottleneck plus skips -> (B, widths[1], H/4, W/4) features."""
+    """Bottleneck plus skips -> (B, widths[1], H/4, W/4) features, or with ``to_half``
+    (B, widths[0], H/2, W/2)."""
 
-    def __init__(self, widths: tuple[int, ...] = (16, 32, 64, 128)) -> None:
+    def __init__(self, widths: tuple[int, ...] = (16, 32, 64, 128), to_half: bool = False) -> None:
         super().__init__()
-        n = len(widths)
+        n, last = len(widths), 0 if to_half else 1
         self.lateral = nn.ModuleList(
-            nn.Conv2d(widths[i], widths[i - 1], 1) for i in range(n - 1, 1, -1)
+            nn.Conv2d(widths[i], widths[i - 1], 1) for i in range(n - 1, last, -1)
         )
         self.smooth = nn.ModuleList(
-            conv_bn(widths[i - 1], widths[i - 1]) for i in range(n - 1, 1, -1)
+            conv_bn(widths[i - 1], widths[i - 1]) for i in range(n - 1, last, -1)
         )
 
     def forward(
@@ -72,7 +73,8 @@ class Decoder(nn.Module):
         ``stage_hooks``: one function per stage applied to its output (e.g. a FiLM)."""
         x = bottleneck
         hooks = stage_hooks or [None] * len(self.smooth)
-        stages = zip(self.lateral, self.smooth, reversed(skips[1:]), hooks, strict=True)
+        used = skips[len(skips) - len(self.smooth) :]  # the deepest ones, as many as stages
+        stages = zip(self.lateral, self.smooth, reversed(used), hooks, strict=True)
         for lateral, smooth, skip, hook in stages:
             x = F.interpolate(
                 lateral(x), size=skip.shape[-2:], mode="bilinear", align_corners=False

@@ -26,6 +26,7 @@ def _cmd_train(args: argparse.Namespace) -> int:
         fusion_per_path=args.fusion_per_path,
         sentence_query=args.sentence_query,
         mask_similarity=args.mask_similarity,
+        decode_at_half=args.decode_at_half,
     )
     cfg = TrainConfig(
         data=str(args.data),
@@ -180,6 +181,12 @@ def add_subcommands(sub: argparse._SubParsersAction) -> None:
         action="store_true",
         help="with --mask-head: the mask's logits are the cosine of text-free pixel embeddings "
         "and the [CLS] (LSeg-style) instead of a head channel",
+    )
+    p.add_argument(
+        "--decode-at-half",
+        action="store_true",
+        help="the decoder's last stage and the grasp head at the maps' resolution (half the "
+        "crop's) instead of a quarter upsampled",
     )
     p.add_argument("--mask-weight", type=float, default=1.0, help="weight of the mask loss")
     p.add_argument(
