@@ -48,6 +48,27 @@ def test_decoding_within_a_mask_picks_the_best_peak_there():
         maps_to_rects(maps, 0.5, within=np.zeros((80, 112), bool))
 
 
+def test_smoothing_sigmas_default_to_gr_convnets_and_zero_keeps_a_map_raw():
+    """Two equal quality plateaus 4 pixels apart: smoothed with sigma 2, the peak sits between
+    them, on neither; unsmoothed, on the first pixel of the maximum."""
+    from s2g_bench.data.grasp_maps import SMOOTHING, smooth_maps
+
+    rng = np.random.default_rng(0)
+    maps = rng.normal(size=(4, 80, 112))
+    assert SMOOTHING == (2.0, 2.0, 1.0)
+    np.testing.assert_array_equal(smooth_maps(maps), smooth_maps(maps, (2.0, 2.0, 1.0)))
+    raw = smooth_maps(maps, (0.0, 0.0, 0.0))
+    np.testing.assert_array_equal(raw[0], maps[0])
+    np.testing.assert_allclose(raw[1], 0.5 * np.arctan2(maps[2], maps[1]))
+    np.testing.assert_allclose(raw[2], maps[3] * 40)
+    plateaus = np.zeros((4, 80, 112))
+    plateaus[0, 40, 50:52] = plateaus[0, 40, 54:56] = 1.0
+    plateaus[1] = 1.0  # angle 0 everywhere
+    peak = maps_to_rects(plateaus, 1.0, sigmas=(2.0, 2.0, 1.0))[0]
+    assert 52.0 < peak[0] < 54.0  # pixel 52 or 53 (+ 0.5), between the plateaus
+    assert maps_to_rects(plateaus, 1.0, sigmas=(0.0, 2.0, 1.0))[0][0] == 50.5
+
+
 def test_mirror_flips_images_and_grasps_inside_the_crop():
     import torch
 

@@ -19,6 +19,8 @@ from s2g_bench.sim import rectangle
 
 MAP_NAMES = ("quality", "cos", "sin", "width")
 COMPACT = 1.0 / 3.0  # share of the opening the quality region covers
+# Gaussian sigmas, map pixels, of quality, of cos and sin, and of width (GR-ConvNet's values).
+SMOOTHING = (2.0, 2.0, 1.0)
 
 
 def rects_to_maps(rects: np.ndarray, size: int | tuple[int, int], scale: float = 1.0) -> np.ndarray:
@@ -52,16 +54,23 @@ def rects_to_maps(rects: np.ndarray, size: int | tuple[int, int], scale: float =
     return maps
 
 
-def smooth_maps(maps: np.ndarray) -> np.ndarray:
-    """Gaussian-smoothed maps (..., 4, H, W) -> quality, angle (radians), width (map pixels)."""
+def smooth_maps(maps: np.ndarray, sigmas: tuple[float, float, float] = SMOOTHING) -> np.ndarray:
+    """Gaussian-smoothed maps (..., 4, H, W) -> quality, angle (radians), width (map pixels).
+
+    ``sigmas``: of quality, of cos and sin, and of width, map pixels (0: that map unsmoothed).
+    """
     maps = np.asarray(maps, np.float64)
     size = maps.shape[-2]  # widths are normalised by half the map height
-    q = ndimage.gaussian_filter(maps[..., 0, :, :], 2.0, axes=(-2, -1))
+
+    def smooth(x: np.ndarray, sigma: float) -> np.ndarray:
+        return ndimage.gaussian_filter(x, sigma, axes=(-2, -1)) if sigma > 0 else x
+
+    q = smooth(maps[..., 0, :, :], sigmas[0])
     # Smoothing cos and sin (not the angle) keeps the direction where the maps fade to 0.
-    cos2 = ndimage.gaussian_filter(maps[..., 1, :, :], 2.0, axes=(-2, -1))
-    sin2 = ndimage.gaussian_filter(maps[..., 2, :, :], 2.0, axes=(-2, -1))
+    cos2 = smooth(maps[..., 1, :, :], sigmas[1])
+    sin2 = smooth(maps[..., 2, :, :], sigmas[1])
     angle = 0.5 * np.arctan2(sin2, cos2)
-    width = ndimage.gaussian_filter(maps[..., 3, :, :], 1.0, axes=(-2, -1)) * (size / 2)
+    width = smooth(maps[..., 3, :, :], sigmas[2]) * (size / 2)
     return np.stack([q, angle, width], axis=-3)
 
 
@@ -88,6 +97,7 @@ def maps_to_rects(
     height_ratio: float = 0.5,
     num: int = 1,
     within: np.ndarray | None = None,
+    sigmas: tuple[float, float, float] = SMOOTHING,
 ) -> np.ndarray:
     """Decodes one sample's predicted maps into its best rectangles.
 
@@ -98,11 +108,12 @@ def maps_to_rects(
         num: Number of rectangles, strongest quality peak first.
         within: (H, W) bool, look for peaks only there (after smoothing); None: everywhere.
             For diagnostics, e.g. an oracle that knows the target's pixels.
+        sigmas: The smoothing of :func:`smooth_maps`.
 
     Returns:
         (num, 5) float32 ``[cx, cy, angle, width, height]`` in output pixels.
     """
-    q, angle, width = smooth_maps(maps)
+    q, angle, width = smooth_maps(maps, sigmas)
     if within is not None:
         if within.shape != q.shape or not within.any():
             raise ConfigError(f"within must be a non-empty {q.shape} mask, got {within.shape}")

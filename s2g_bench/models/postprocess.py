@@ -4,11 +4,15 @@ from __future__ import annotations
 
 import numpy as np
 
-from s2g_bench.data.grasp_maps import maps_to_rects
+from s2g_bench.data.grasp_maps import SMOOTHING, maps_to_rects
 
 
 def maps_to_image_rects(
-    maps: np.ndarray, cfg, num: int = 1, within: np.ndarray | None = None
+    maps: np.ndarray,
+    cfg,
+    num: int = 1,
+    within: np.ndarray | None = None,
+    sigmas: tuple[float, float, float] = SMOOTHING,
 ) -> np.ndarray:
     """(B, 4, h, w) maps -> (B, 5) top-1 (or (B, num, 5)) rectangles in image pixels.
 
@@ -18,12 +22,13 @@ def maps_to_image_rects(
         num: Rectangles per sample; 1 gives (B, 5).
         within: (B, h, w) bool, peaks only inside each sample's mask (map pixels, over the
             crop; e.g. :meth:`~s2g_bench.data.dataset.GraspDataset.target_mask`); None: anywhere.
+        sigmas: The maps' smoothing (:func:`~s2g_bench.data.grasp_maps.smooth_maps`).
     """
     top, left = cfg.crop[0], cfg.crop[1]
     out = []
     for b, m in enumerate(maps):
         allowed = None if within is None else np.asarray(within[b], bool)
-        rects = maps_to_rects(m, cfg.map_scale, cfg.height_ratio, num, allowed)
+        rects = maps_to_rects(m, cfg.map_scale, cfg.height_ratio, num, allowed, sigmas)
         rects[:, 0] += left
         rects[:, 1] += top
         out.append(rects)
