@@ -16,8 +16,8 @@ import json
 
 import numpy as np
 import torch
+from teacher_args import top1_metrics
 
-from s2g_bench.bench.metrics import grasp_success, seen_unseen
 from s2g_bench.data.augment import mirror_grasp_maps, mirror_images
 from s2g_bench.data.dataset import GraspDataset, make_loader
 from s2g_bench.models.postprocess import maps_to_image_rects
@@ -25,11 +25,6 @@ from s2g_bench.paths import default_dataset_dir
 from s2g_bench.student.evaluate import sample_tokens
 from s2g_bench.student.policy import load_student
 from s2g_bench.train.policy import load_teacher, policy_path
-
-
-def scores(ds: GraspDataset, rects: np.ndarray) -> dict:
-    ok = [grasp_success(rects[i], ds.target_rects(i)) for i in range(len(ds))]
-    return seen_unseen(ok, [s["category_split"] for s in ds.samples])
 
 
 @torch.no_grad()
@@ -68,8 +63,8 @@ def main() -> None:
         mean = 0.5 * (m + mirror_grasp_maps(mirrored, batch["image_index"], every))
         shipped[idx] = maps_to_image_rects(m.numpy(), model.cfg)
         flipped[idx] = maps_to_image_rects(mean.numpy(), model.cfg)
-    result = {"policy": args.policy, "split": args.split, "shipped": scores(ds, shipped)}
-    result["flip_mean"] = scores(ds, flipped)
+    result = {"policy": args.policy, "split": args.split, "shipped": top1_metrics(ds, shipped)}
+    result["flip_mean"] = top1_metrics(ds, flipped)
     print(json.dumps(result, indent=1))
 
 

@@ -17,9 +17,8 @@ import json
 
 import numpy as np
 import torch
-from teacher_args import split_for, teacher_parser
+from teacher_args import split_for, teacher_parser, top1_metrics
 
-from s2g_bench.bench.metrics import grasp_success, seen_unseen
 from s2g_bench.data.dataset import GraspDataset, make_loader
 from s2g_bench.models.postprocess import maps_to_image_rects
 from s2g_bench.train.policy import load_teacher
@@ -44,13 +43,12 @@ def predicted_maps(model, ds: GraspDataset) -> np.ndarray:
 def score(model, ds: GraspDataset, settings: list[tuple[float, float, float]]) -> dict:
     """S, U and H of the top-1 grasps under each smoothing, keyed ``"q,a,w"``."""
     maps = predicted_maps(model, ds)
-    splits = [s["category_split"] for s in ds.samples]
-    result = {}
-    for sigmas in settings:
-        rects = maps_to_image_rects(maps, model.cfg, sigmas=sigmas)
-        ok = [grasp_success(rects[i], ds.target_rects(i)) for i in range(len(ds))]
-        result[",".join(f"{s:g}" for s in sigmas)] = seen_unseen(ok, splits)
-    return result
+    return {
+        ",".join(f"{s:g}" for s in sigmas): top1_metrics(
+            ds, maps_to_image_rects(maps, model.cfg, sigmas=sigmas)
+        )
+        for sigmas in settings
+    }
 
 
 def _setting(text: str) -> tuple[float, float, float]:

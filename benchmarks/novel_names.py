@@ -21,9 +21,8 @@ import re
 import numpy as np
 import torch
 import torch.nn.functional as F
-from teacher_args import split_for, teacher_parser
+from teacher_args import split_for, teacher_parser, top1_metrics
 
-from s2g_bench.bench.metrics import grasp_success, seen_unseen
 from s2g_bench.data.dataset import GraspDataset, make_loader
 from s2g_bench.models.postprocess import maps_to_image_rects
 from s2g_bench.models.text_encoder import mean_pool, shared_text_encoder
@@ -108,9 +107,7 @@ def score(model, ds: GraspDataset, mix: float, top: int) -> dict:
     result = {
         f"novel_share_{split}": float(novel[splits == split].mean()) for split in ("seen", "unseen")
     }
-    for key, rects in (("teacher", plain), ("conse", conse)):
-        ok = [grasp_success(rects[i], ds.target_rects(i)) for i in range(len(ds))]
-        result[key] = seen_unseen(ok, splits.tolist())
+    result["teacher"], result["conse"] = top1_metrics(ds, plain), top1_metrics(ds, conse)
     return result
 
 

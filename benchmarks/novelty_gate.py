@@ -32,9 +32,8 @@ import numpy as np
 import torch
 import torch.nn.functional as F
 from novel_names import SeenNames, parse
-from teacher_args import split_for, teacher_parser
+from teacher_args import split_for, teacher_parser, top1_metrics
 
-from s2g_bench.bench.metrics import grasp_success, seen_unseen
 from s2g_bench.data.dataset import GraspDataset
 from s2g_bench.data.grasp_maps import maps_to_rects, smooth_maps
 from s2g_bench.sim.objects.library import categories, category_info
@@ -166,12 +165,9 @@ def score(model, ds: GraspDataset, protos: torch.Tensor, tau: float, support: fl
     for r in rects.values():  # crop pixels to image pixels
         r[:, 0] += left
         r[:, 1] += top
-    splits = [s["category_split"] for s in ds.samples]
     result: dict = {"threshold": tau, "gated": gated}
     result["novel_cell_share"] = {k: float(np.mean(v)) for k, v in novel_share.items() if v}
-    for key, r in rects.items():
-        ok = [grasp_success(r[i], ds.target_rects(i)) for i in range(len(ds))]
-        result[key] = seen_unseen(ok, splits)
+    result.update({key: top1_metrics(ds, r) for key, r in rects.items()})
     return result
 
 

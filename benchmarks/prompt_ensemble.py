@@ -21,9 +21,8 @@ import json
 import numpy as np
 import torch
 from novel_names import parse
-from teacher_args import split_for, teacher_parser
+from teacher_args import split_for, teacher_parser, top1_metrics
 
-from s2g_bench.bench.metrics import grasp_success, seen_unseen
 from s2g_bench.data.dataset import GraspDataset, make_loader
 from s2g_bench.models.postprocess import maps_to_image_rects
 from s2g_bench.speech.commands import TEMPLATES
@@ -74,11 +73,7 @@ def score(model, ds: GraspDataset) -> dict:
             image_index=batch["image_index"],
         )["maps"]
         rects["prompt_cls"][idx] = maps_to_image_rects(maps.numpy(), model.cfg)
-    splits = [s["category_split"] for s in ds.samples]
-    result = {}
-    for key, r in rects.items():
-        ok = [grasp_success(r[i], ds.target_rects(i)) for i in range(len(ds))]
-        result[key] = seen_unseen(ok, splits)
+    result = {key: top1_metrics(ds, r) for key, r in rects.items()}
     parsed = [parse(s["instruction"]) is not None for s in ds.samples]
     result["parsed_share"] = float(np.mean(parsed))
     return result

@@ -4,6 +4,9 @@ from __future__ import annotations
 
 import argparse
 
+import numpy as np
+
+from s2g_bench.bench.metrics import grasp_success, seen_unseen
 from s2g_bench.data.dataset import GraspDataset
 from s2g_bench.paths import default_dataset_dir
 
@@ -30,3 +33,9 @@ def split_for(model, args: argparse.Namespace) -> GraspDataset:
     cfg = model.cfg
     data = args.data or default_dataset_dir()
     return GraspDataset(data, args.split, cfg.crop, cfg.map_scale, depth=cfg.depth)
+
+
+def top1_metrics(ds: GraspDataset, rects: np.ndarray) -> dict:
+    """S, U and H (and the counts) of top-1 rectangles (N, 5), one per sample of ``ds``."""
+    ok = [grasp_success(rects[i], ds.target_rects(i)) for i in range(len(ds))]
+    return seen_unseen(ok, [s["category_split"] for s in ds.samples])
