@@ -76,10 +76,10 @@ def scene_loader(ds: GraspDataset, batch: int = 32):
 
 
 @torch.no_grad()
-def prototypes(model, ds: GraspDataset) -> tuple[torch.Tensor, list[str]]:
-    """(K + 1, C) unit-norm prototypes of the seen categories in ``ds``'s scenes and the table,
-    and their names (``"table"`` last)."""
-    names = [c for c in categories("seen")]
+def prototypes(model, ds: GraspDataset) -> torch.Tensor:
+    """(K + 1, C) unit-norm prototypes of the seen categories in ``ds``'s scenes, in
+    ``categories("seen")`` order, and of the table, last."""
+    names = list(categories("seen"))
     index = {c: k for k, c in enumerate(names)}
     sums = None
     for chunk, images in scene_loader(ds):
@@ -94,7 +94,7 @@ def prototypes(model, ds: GraspDataset) -> tuple[torch.Tensor, list[str]]:
                 if on.any():
                     sums[index[cat]] += f[on].sum(0).double()
             sums[-1] += f[torch.from_numpy(labels == TABLE)].sum(0).double()
-    return F.normalize(sums.float(), dim=1), [*names, "table"]
+    return F.normalize(sums.float(), dim=1)
 
 
 def novelty(feats: torch.Tensor, protos: torch.Tensor) -> torch.Tensor:
@@ -181,7 +181,7 @@ def main() -> None:
     model.eval()
     train = split_for(model, argparse.Namespace(**{**vars(args), "split": "train"}))
     val = split_for(model, argparse.Namespace(**{**vars(args), "split": "val"}))
-    protos, _ = prototypes(model, train)
+    protos = prototypes(model, train)
     tau = threshold(model, val, protos, args.quantile)
     ds = split_for(model, args)
     result = {"policy": args.policy, "split": args.split}
