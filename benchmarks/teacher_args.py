@@ -24,6 +24,11 @@ def teacher_parser(doc: str, several: bool = True) -> argparse.ArgumentParser:
     ap.add_argument("--data", default=None, help="dataset folder (default: the full dataset)")
     ap.add_argument("--split", default="test", choices=["train", "val", "test"])
     ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument(
+        "--completed-labels",
+        action="store_true",
+        help="score against the rectangles completed between a part's proposals",
+    )
     return ap
 
 
@@ -32,7 +37,14 @@ def split_for(model, args: argparse.Namespace) -> GraspDataset:
     a teacher with depth)."""
     cfg = model.cfg
     data = args.data or default_dataset_dir()
-    return GraspDataset(data, args.split, cfg.crop, cfg.map_scale, depth=cfg.depth)
+    return GraspDataset(
+        data,
+        args.split,
+        cfg.crop,
+        cfg.map_scale,
+        depth=cfg.depth,
+        completed_labels=args.completed_labels,
+    )
 
 
 def top1_metrics(ds: GraspDataset, rects: np.ndarray) -> dict:

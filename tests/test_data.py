@@ -252,3 +252,22 @@ def test_dataset_and_loader_shapes(tiny):
     with np.load(tiny / "train-0000.npz") as z:
         depth_m = z["depth_mm"][s["scene"]] / 1000.0
     np.testing.assert_allclose(rgbd[3].numpy(), depth_m, rtol=1e-6)
+
+
+def test_completed_labels_extend_every_objects_rectangles_and_maps(tiny):
+    plain = GraspDataset(tiny, "train")
+    done = GraspDataset(tiny, "train", completed_labels=True)
+    added = 0
+    for scene, objects in enumerate(plain.object_rects):
+        for k, rects in enumerate(objects):
+            dense = done.object_rects[scene][k]
+            np.testing.assert_array_equal(dense[: len(rects)], rects)
+            assert done.object_parts[scene][k][: len(rects)] == plain.object_parts[scene][k]
+            added += len(dense) - len(rects)
+    assert added > 0
+    for i in range(len(plain)):
+        # Maps of the named part: the completed ones cover every annotated positive.
+        before, after = plain.maps(i)[0] > 0, done.maps(i)[0] > 0
+        assert (after | ~before).all() and after.sum() >= before.sum()
+        parts = set(done.object_parts[done.samples[i]["scene"]][done.samples[i]["object"]])
+        assert len(done.train_rects(i)) >= len(plain.train_rects(i)) and parts

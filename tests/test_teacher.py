@@ -330,7 +330,7 @@ def test_shipped_teacher_golden_outputs(name):
 @pytest.mark.parametrize("mask_head,two_stream", [(False, False), (True, True)])
 def test_training_resumes_where_it_stopped(tmp_path, mask_head, two_stream):
     """A run killed after its first epoch, rerun, ends with the uninterrupted run's weights
-    (RGB, and the two-stream RGB + RGB-D teacher with the mask head)."""
+    (RGB, and the two-stream RGB + RGB-D teacher with the mask head, on completed labels)."""
     import shutil
 
     from safetensors.torch import load_file
@@ -358,6 +358,7 @@ def test_training_resumes_where_it_stopped(tmp_path, mask_head, two_stream):
             group_commands=0.5,
             unnamed_categories=12,
             text_noise=0.5,
+            completed_labels=two_stream,
         )
 
     from s2g_bench.data.dataset import GraspDataset
@@ -400,6 +401,10 @@ def test_training_resumes_where_it_stopped(tmp_path, mask_head, two_stream):
     other = dataclasses.replace(cfg(tmp_path / "b"), model=flipped)
     with pytest.raises(ConfigError, match="another config"):
         train_teacher(other, progress=False)
+    # So are the other labels.
+    relabelled = dataclasses.replace(cfg(tmp_path / "b"), completed_labels=not two_stream)
+    with pytest.raises(ConfigError, match="another config"):
+        train_teacher(relabelled, progress=False)
 
 
 def test_text_noise_is_shaped_like_the_token_features():

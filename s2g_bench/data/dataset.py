@@ -20,6 +20,7 @@ import torch
 
 from s2g_bench.data.generate import SPLITS, DataConfig, shard_names
 from s2g_bench.data.grasp_maps import rects_to_maps
+from s2g_bench.data.label_completion import complete_labels
 from s2g_bench.data.shards import read_json_array
 from s2g_bench.errors import ConfigError
 
@@ -47,6 +48,9 @@ class GraspDataset(torch.utils.data.Dataset):
         limit: Keep only the first ``limit`` samples (None: all).
         depth: Also load depth: each item's ``image`` is then (4, H, W) float32, RGB in
             [0, 1] and depth in metres (what a teacher with ``depth`` reads).
+        completed_labels: Add to every object's rectangles those between neighbouring
+            proposals of a part (:func:`~s2g_bench.data.label_completion.complete_labels`),
+            for the metric and the training maps alike; the stored shards are unchanged.
     """
 
     def __init__(
@@ -57,11 +61,13 @@ class GraspDataset(torch.utils.data.Dataset):
         map_scale: float = 0.5,
         limit: int | None = None,
         depth: bool = False,
+        completed_labels: bool = False,
     ) -> None:
         if split not in SPLITS:
             raise ConfigError(f"split must be one of {SPLITS}, got {split!r}")
         self.root, self.split = Path(root), split
         self.crop, self.map_scale = tuple(crop), map_scale
+        self.completed_labels = completed_labels
         self.config = load_data_config(root)
         rgb, masks, depths, self.samples, self.scene_seeds = [], [], [], [], []
         self.object_rects: list[list[np.ndarray]] = []  # [scene][object] -> (K, 5)
@@ -82,9 +88,12 @@ class GraspDataset(torch.utils.data.Dataset):
             for s, objects in enumerate(meta["scene_objects"]):
                 self.scene_objects.append(objects)
                 sel = [(rs == s) & (ro == k) for k in range(len(objects))]
-                self.object_rects.append([rects[m] for m in sel])
                 parts = np.asarray(meta["rect_parts"], dtype=object)
-                self.object_parts.append([list(parts[m]) for m in sel])
+                labels = [(rects[m], list(parts[m])) for m in sel]
+                if completed_labels:
+                    labels = [complete_labels(r, p) for r, p in labels]
+                self.object_rects.append([r for r, _ in labels])
+                self.object_parts.append([p for _, p in labels])
             for sample in meta["samples"]:
                 self.samples.append({**sample, "scene": base + sample["scene"]})
         if limit is not None:

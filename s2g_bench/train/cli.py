@@ -7,6 +7,8 @@ import json
 import sys
 from pathlib import Path
 
+from s2g_bench.errors import ConfigError
+
 
 def _cmd_train(args: argparse.Namespace) -> int:
 
@@ -51,6 +53,7 @@ def _cmd_train(args: argparse.Namespace) -> int:
         distill_novel=args.distill_novel,
         swa_start=args.swa_start,
         swa_every=args.swa_every,
+        completed_labels=args.completed_labels,
     )
     last = train_teacher(cfg, progress=not args.quiet, branch_from=args.branch_from)
     if args.export:
@@ -85,10 +88,18 @@ def _cmd_eval(args: argparse.Namespace) -> int:
     from s2g_bench.train.evaluate import evaluate_model
     from s2g_bench.train.policy import load_teacher
 
+    if args.update_card and args.completed_labels:
+        raise ConfigError("--update-card stores the metric's figures: drop --completed-labels")
     torch.set_num_threads(args.threads)
     model = load_teacher(args.policy)
+    cfg = model.cfg
     ds = GraspDataset(
-        args.data, args.split, model.cfg.crop, model.cfg.map_scale, depth=model.cfg.depth
+        args.data,
+        args.split,
+        cfg.crop,
+        cfg.map_scale,
+        depth=cfg.depth,
+        completed_labels=args.completed_labels,
     )
     result = evaluate_model(model, ds, progress=not args.quiet)
     print(json.dumps(result["aggregated"]))
@@ -233,6 +244,11 @@ def add_subcommands(sub: argparse._SubParsersAction) -> None:
         help="start from this checkpoint JSON of a run with the same config but for the SWA "
         "flags, taken before SWA starts (its epochs are this run's, step for step)",
     )
+    p.add_argument(
+        "--completed-labels",
+        action="store_true",
+        help="train on the rectangles completed between a part's proposals",
+    )
     p.add_argument("--export", default=None, help="write the final weights and card here")
     p.add_argument("--quiet", action="store_true")
     p.set_defaults(func=_cmd_train)
@@ -249,6 +265,11 @@ def add_subcommands(sub: argparse._SubParsersAction) -> None:
         default=[],
         choices=["mild", "severe"],
         help="also score under these seeded camera-noise levels",
+    )
+    p.add_argument(
+        "--completed-labels",
+        action="store_true",
+        help="score against the rectangles completed between a part's proposals",
     )
     p.add_argument("--update-card", action="store_true", help="store the figures in card.json")
     p.add_argument("--quiet", action="store_true")

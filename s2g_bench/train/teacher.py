@@ -111,6 +111,9 @@ class TrainConfig:
             it the run is the plain one, step for step, so a run can branch from a plain run's
             checkpoint of an earlier epoch (``train_teacher(branch_from=...)``). None: off.
         swa_every: Steps between SWA's weight snapshots.
+        completed_labels: Train (and score the val split) on every object's rectangles plus
+            those between neighbouring proposals of a part
+            (:mod:`s2g_bench.data.label_completion`), not the annotated proposals alone.
     """
 
     data: str
@@ -137,6 +140,7 @@ class TrainConfig:
     distill_novel: float = 0.0
     swa_start: int | None = None
     swa_every: int = 50
+    completed_labels: bool = False
 
     def to_json(self) -> dict[str, Any]:
         d = asdict(self)
@@ -159,6 +163,7 @@ _OLD_DEFAULTS = {
     "distill_novel": 0.0,
     "swa_start": None,
     "swa_every": 50,
+    "completed_labels": False,
 }
 
 # Fields that act only from ``swa_start`` on: a run may branch from a checkpoint of another
@@ -373,8 +378,9 @@ def train_teacher(
         branched = {"checkpoint": str(branch_from), "epoch": record["epoch"]}
         branched["sha256"] = record["sha256"]
     m = cfg.model
-    train = GraspDataset(cfg.data, "train", m.crop, m.map_scale, cfg.train_limit, m.depth)
-    val = GraspDataset(cfg.data, "val", m.crop, m.map_scale, cfg.val_limit, m.depth)
+    labels = {"completed_labels": cfg.completed_labels}
+    train = GraspDataset(cfg.data, "train", m.crop, m.map_scale, cfg.train_limit, m.depth, **labels)
+    val = GraspDataset(cfg.data, "val", m.crop, m.map_scale, cfg.val_limit, m.depth, **labels)
     model.text_tokens(sorted({s["instruction"] for s in train.samples + val.samples}))  # warm cache
     if cfg.text_noise > 0 and cfg.model.use_language:
         tokens, mask = model.text_tokens(sorted({s["instruction"] for s in train.samples}))
