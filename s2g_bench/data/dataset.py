@@ -67,7 +67,6 @@ class GraspDataset(torch.utils.data.Dataset):
             raise ConfigError(f"split must be one of {SPLITS}, got {split!r}")
         self.root, self.split = Path(root), split
         self.crop, self.map_scale = tuple(crop), map_scale
-        self.completed_labels = completed_labels
         self.config = load_data_config(root)
         rgb, masks, depths, self.samples, self.scene_seeds = [], [], [], [], []
         self.object_rects: list[list[np.ndarray]] = []  # [scene][object] -> (K, 5)
