@@ -45,6 +45,19 @@ def ring_centre(rects: np.ndarray) -> tuple[np.ndarray, float]:
     return c, rms
 
 
+def _classify(rects: np.ndarray, tol: float) -> tuple[str, np.ndarray | None]:
+    """:func:`part_kind` of ``rects`` (K, 5) float64, and for ``around`` the ring's centre."""
+    if len(rects) < 3:
+        return "other", None
+    if all(angle_difference(r[2], rects[0, 2]) <= ALONG_TOL for r in rects):
+        opening = opening_direction(rects[0, 2])
+        off = (rects[:, :2] - rects[:, :2].mean(axis=0)) @ opening  # across the segment
+        return ("along" if np.abs(off).max() <= tol else "other"), None
+    centre, rms = ring_centre(rects)
+    radii = np.hypot(*(rects[:, :2] - centre).T)
+    return ("around", centre) if rms <= tol and radii.min() > tol else ("other", None)
+
+
 def part_kind(rects: np.ndarray, tol: float = LINE_TOL) -> str:
     """How one part's proposals (K, 5) lie: ``"along"`` (three or more with one closing angle,
     their centres on one line across it), ``"around"`` (three or more away from one point, at
@@ -55,33 +68,22 @@ def part_kind(rects: np.ndarray, tol: float = LINE_TOL) -> str:
     two single grasps of one part are often on two separate pieces (a headphone's ear cups, a
     pot's two handles), and the grasp midway between them is on neither.
     """
-    rects = np.asarray(rects, np.float64).reshape(-1, 5)
-    if len(rects) < 3:
-        return "other"
-    if all(angle_difference(r[2], rects[0, 2]) <= ALONG_TOL for r in rects):
-        opening = opening_direction(rects[0, 2])
-        off = (rects[:, :2] - rects[:, :2].mean(axis=0)) @ opening  # across the segment
-        return "along" if np.abs(off).max() <= tol else "other"
-    centre, rms = ring_centre(rects)
-    radii = np.hypot(*(rects[:, :2] - centre).T)
-    return "around" if rms <= tol and radii.min() > tol else "other"
+    return _classify(np.asarray(rects, np.float64).reshape(-1, 5), tol)[0]
 
 
-def _neighbours(rects: np.ndarray, kind: str) -> tuple[list[tuple[int, int]], np.ndarray | None]:
-    """Index pairs of neighbouring proposals, and for ``around`` the ring's centre."""
+def _neighbours(rects: np.ndarray, kind: str, centre: np.ndarray | None) -> list[tuple[int, int]]:
+    """Index pairs of neighbouring proposals of a part of ``kind`` (``centre``: a ring's)."""
     if kind == "along":
         jaw = opening_direction(rects[0, 2]) @ np.array([[0.0, -1.0], [1.0, 0.0]])
         order = np.argsort(rects[:, :2] @ jaw)
-        return list(zip(order[:-1], order[1:], strict=True)), None
-    c, _ = ring_centre(rects)
-    polar = np.arctan2(rects[:, 1] - c[1], rects[:, 0] - c[0])
+        return list(zip(order[:-1], order[1:], strict=True))
+    polar = np.arctan2(rects[:, 1] - centre[1], rects[:, 0] - centre[0])
     order = np.argsort(polar)
-    pairs = [
+    return [
         (i, j)
         for i, j in zip(order, np.roll(order, -1), strict=True)
         if 0 < (polar[j] - polar[i]) % (2 * np.pi) <= np.pi
     ]
-    return pairs, c
 
 
 def between(a: np.ndarray, b: np.ndarray, f: float, kind: str, centre=None) -> np.ndarray:
@@ -108,10 +110,10 @@ def complete_part(
     between each two neighbouring proposals no more than ``max_gap`` px apart (``steps`` 2:
     the midpoints). ``"other"`` parts get none."""
     rects = np.asarray(rects, np.float64).reshape(-1, 5)
-    kind = part_kind(rects, tol)
+    kind, centre = _classify(rects, tol)
     if kind == "other" or steps < 2:
         return kind, np.zeros((0, 5))
-    pairs, centre = _neighbours(rects, kind)
+    pairs = _neighbours(rects, kind, centre)
     out = [
         between(rects[i], rects[j], k / steps, kind, centre)
         for i, j in pairs

@@ -378,9 +378,10 @@ def train_teacher(
         branched = {"checkpoint": str(branch_from), "epoch": record["epoch"]}
         branched["sha256"] = record["sha256"]
     m = cfg.model
-    labels = {"completed_labels": cfg.completed_labels}
-    train = GraspDataset(cfg.data, "train", m.crop, m.map_scale, cfg.train_limit, m.depth, **labels)
-    val = GraspDataset(cfg.data, "val", m.crop, m.map_scale, cfg.val_limit, m.depth, **labels)
+    train, val = (
+        GraspDataset(cfg.data, split, m.crop, m.map_scale, limit, m.depth, cfg.completed_labels)
+        for split, limit in (("train", cfg.train_limit), ("val", cfg.val_limit))
+    )
     model.text_tokens(sorted({s["instruction"] for s in train.samples + val.samples}))  # warm cache
     if cfg.text_noise > 0 and cfg.model.use_language:
         tokens, mask = model.text_tokens(sorted({s["instruction"] for s in train.samples}))
