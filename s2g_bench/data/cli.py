@@ -11,7 +11,12 @@ def _cmd_generate(args: argparse.Namespace) -> int:
     from s2g_bench.data.generate import generate, sized_config
 
     cfg = sized_config(
-        args.size, args.train_samples, samples_per_shard=args.shard_size, seed=args.seed
+        args.size,
+        args.train_samples,
+        samples_per_shard=args.shard_size,
+        seed=args.seed,
+        oddments=args.oddments,
+        oddment_samples=args.oddment_samples,
     )
     t0 = time.time()
     manifest = generate(args.out, cfg, progress=not args.quiet)
@@ -46,5 +51,18 @@ def add_subcommands(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--shard-size", type=int, default=500, help="samples a shard")
     p.add_argument("--seed", type=int, default=0, help="data seed (0-8999)")
+    p.add_argument(
+        "--oddments",
+        type=int,
+        default=0,
+        help="objects of no category in each train scene of 2+ objects (opt-in; val and test "
+        "unchanged)",
+    )
+    p.add_argument(
+        "--oddment-samples",
+        type=float,
+        default=0.5,
+        help="share of the oddments that become samples, named by a word naming nothing",
+    )
     p.add_argument("--quiet", action="store_true")
     p.set_defaults(func=_cmd_generate)

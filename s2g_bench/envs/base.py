@@ -21,6 +21,7 @@ from s2g_bench.sim.grasp_pose import grasp_from_rectangle, in_image, validate_ac
 from s2g_bench.sim.ground_truth import GroundTruth, all_grasps
 from s2g_bench.sim.layout import Layout, Region, sample_layout
 from s2g_bench.sim.objects import categories
+from s2g_bench.sim.objects.oddments import ODDMENT
 from s2g_bench.sim.world import TabletopWorld
 from s2g_bench.speech.speak import pad_to
 
@@ -100,11 +101,15 @@ class TabletopGraspEnv(gym.Env):
     def _sample_scene(self, rng: np.random.Generator) -> Layout:
         cfg = self.config
         lo, hi = cfg.num_objects
-        count = int(rng.integers(max(lo, self._num_targets(rng)), hi + 1))
+        need = self._num_targets(rng)
+        count = int(rng.integers(max(lo, need), hi + 1))
         ws = humanoid.WORKSPACE
         region = Region(tuple(ws.x), tuple(ws.y))
         table = Region((ws.x[0] - 0.10, ws.x[1] + 0.10), (ws.y[0] - 0.10, ws.y[1] + 0.10))
-        return sample_layout(rng, self.categories, count, region, table, humanoid.TABLE_HEIGHT)
+        odd = max(0, min(cfg.oddments, count - need))  # keep the objects a task names
+        return sample_layout(
+            rng, self.categories, count, region, table, humanoid.TABLE_HEIGHT, oddments=odd
+        )
 
     def evaluate(self, outcome: GraspOutcome) -> dict[str, Any]:
         """Success flags of one attempt, under stable names."""
@@ -194,6 +199,11 @@ class TabletopGraspEnv(gym.Env):
         """``(category, ground truth)`` of every object on the table, in layout order."""
         objects = self.world.layout.objects
         return [(o.category, gt) for o, gt in zip(objects, self._ground_truth, strict=True)]
+
+    @staticmethod
+    def _named_objects(layout: Layout) -> list:
+        """The layout's objects a command can name: all but the oddments."""
+        return [o for o in layout.objects if o.category != ODDMENT]
 
     def _category(self, body_name: str) -> str:
         return next(o.category for o in self.world.layout.objects if o.name == body_name)

@@ -29,6 +29,8 @@ class EnvConfig:
         acoustic_condition: A condition name, a list of names to draw from, or ``"all"``.
         phrasing: Instruction templates, ``"train"`` or ``"heldout"``.
         max_speech_seconds: Length the ``speech`` observation is padded to.
+        oddments: Objects of no category (:mod:`s2g_bench.sim.objects.oddments`) among a
+            scene's objects when it has two or more, never a target (for training data).
     """
 
     width: int = 224
@@ -44,6 +46,7 @@ class EnvConfig:
     acoustic_condition: str | tuple[str, ...] = "clean"
     phrasing: str = "train"
     max_speech_seconds: float = 8.0
+    oddments: int = 0
 
     def __post_init__(self) -> None:
         if not (16 <= self.width <= 1024 and 16 <= self.height <= 1024):
@@ -57,6 +60,11 @@ class EnvConfig:
         lo, hi = self.num_objects
         if not 1 <= lo <= hi <= 8:
             raise ConfigError(f"num_objects must satisfy 1 <= min <= max <= 8, got {lo, hi}")
+        if not 0 <= self.oddments <= hi - 1:
+            raise ConfigError(
+                f"oddments must be in [0, {hi - 1}] (a scene keeps one named object), "
+                f"got {self.oddments}"
+            )
 
 
 def make_config(

@@ -43,9 +43,10 @@ class MultiObjectEnv(TabletopGraspEnv):
         return 3
 
     def _sample_task(self, layout: Layout, rng: np.random.Generator) -> None:
-        count = int(rng.integers(2, min(3, len(layout.objects)) + 1))
-        visible = [o for o in layout.objects if self._gt_of(o.name).rects.shape[0]]
-        pool = visible if len(visible) >= count else list(layout.objects)
+        named = self._named_objects(layout)
+        count = int(rng.integers(2, min(3, len(named)) + 1))
+        visible = [o for o in named if self._gt_of(o.name).rects.shape[0]]
+        pool = visible if len(visible) >= count else named
         order = rng.permutation(len(pool))[:count]
         chosen = [pool[i] for i in order]
         self.targets = tuple(o.name for o in chosen)

@@ -50,7 +50,8 @@ class SingleObjectEnv(TabletopGraspEnv):
         return 1
 
     def _sample_task(self, layout: Layout, rng: np.random.Generator) -> None:
-        target = layout.objects[int(rng.integers(len(layout.objects)))]
+        named = self._named_objects(layout)
+        target = named[int(rng.integers(len(named)))]
         gt = self._gt_of(target.name)
         parts = sorted(set(gt.parts)) or [target.instance.grasps[0].part]
         part = str(parts[int(rng.integers(len(parts)))])
