@@ -117,6 +117,7 @@ class _Phraser:
 
         self.templates = TEMPLATES
         self.categories = {c.name: c for c in load_categories()}
+        self.words: list[str] | None = None  # oddments' names, read on first use
 
     def __call__(self, category: str, part: str, phrasing: str, rng: np.random.Generator) -> str:
         c = self.categories[category]
@@ -128,7 +129,7 @@ class _Phraser:
 
     def novel(self, phrasing: str, rng: np.random.Generator) -> str:
         """An object command naming a word that names nothing (an oddment's)."""
-        if not hasattr(self, "words"):
+        if self.words is None:
             self.words = oddment_words()
         options = self.templates[phrasing]["object"]
         template = options[int(rng.integers(len(options)))]
@@ -199,6 +200,8 @@ def _scene_samples(env: Any, phraser: _Phraser, cfg: DataConfig, seed: int) -> d
 
 
 def _oddment_sample(index: int, phraser: _Phraser, rng: np.random.Generator) -> dict[str, Any]:
+    """The sample of the scene's ``index``-th object, an oddment: a command naming a novel
+    word, every rectangle of the object its ground truth."""
     from s2g_bench.sim.objects.oddments import ODDMENT
 
     text = phraser.novel("train", rng)

@@ -30,7 +30,7 @@ class EnvConfig:
         phrasing: Instruction templates, ``"train"`` or ``"heldout"``.
         max_speech_seconds: Length the ``speech`` observation is padded to.
         oddments: Objects of no category (:mod:`s2g_bench.sim.objects.oddments`) among a
-            scene's objects when it has two or more, never a target (for training data).
+            scene's objects, beyond those its task names, never a target (training data).
     """
 
     width: int = 224
