@@ -52,6 +52,7 @@ from s2g_bench.bench.metrics import grasp_success, seen_unseen
 from s2g_bench.data.dataset import GraspDataset, make_loader
 from s2g_bench.models.postprocess import maps_to_image_rects
 from s2g_bench.sim.objects.library import category_info
+from s2g_bench.sim.objects.oddments import ODDMENT
 from s2g_bench.train.policy import load_teacher
 from s2g_bench.train.unnamed_categories import unnamed_categories
 
@@ -100,6 +101,8 @@ def breakdown(
         entry["oracle_selection_success"] = _rate(mine, "oracle")
         landed = [r["landed"] for r in mine if not r["on"]]
         entry["missed_to"] = {k: landed.count(k) for k in ("seen", "unseen", "table")}
+        if "none" in landed:  # datasets with oddments
+            entry["missed_to"]["oddment"] = landed.count("none")
         if marked:
             entry["missed_to"]["marked"] = sum(r["on_marked"] for r in mine)
             entry["missed_to"]["marked_distractors"] = float(
@@ -178,10 +181,13 @@ def _category(ds: GraspDataset, sample: dict, under: int) -> str | None:
 
 
 def _landed(ds: GraspDataset, sample: dict, under: int) -> str:
-    """``"seen"`` or ``"unseen"``, the split of the object's category under the centre, or
-    ``"table"`` off the scene's objects."""
+    """``"seen"`` or ``"unseen"``, the split of the object's category under the centre,
+    ``"none"`` on an oddment (a train scene's object of no category), or ``"table"`` off the
+    scene's objects."""
     category = _category(ds, sample, under)
-    return "table" if category is None else category_info(category).split
+    if category is None:
+        return "table"
+    return "none" if category == ODDMENT else category_info(category).split
 
 
 def _marked_share(ds: GraspDataset, sample: dict, marked: frozenset) -> tuple[int, int]:
