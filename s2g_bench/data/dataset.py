@@ -84,10 +84,10 @@ class GraspDataset(torch.utils.data.Dataset):
                     depths.append(z["depth_mm"])
                 self.scene_seeds += z["scene_seed"].tolist()
                 rects, rs, ro = z["rects"], z["rect_scene"], z["rect_object"]
+            parts = np.asarray(meta["rect_parts"], dtype=object)
             for s, objects in enumerate(meta["scene_objects"]):
                 self.scene_objects.append(objects)
                 sel = [(rs == s) & (ro == k) for k in range(len(objects))]
-                parts = np.asarray(meta["rect_parts"], dtype=object)
                 labels = [(rects[m], list(parts[m])) for m in sel]
                 if completed_labels:
                     labels = [complete_labels(r, p) for r, p in labels]

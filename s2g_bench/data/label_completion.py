@@ -14,24 +14,13 @@ from __future__ import annotations
 import numpy as np
 
 from s2g_bench.bench.metrics import angle_difference
-from s2g_bench.sim.rectangle import opening_direction
+from s2g_bench.sim.rectangle import opening_direction, wrap_angle
 
 ALONG_TOL = np.radians(5.0)  # one segment's proposals share their closing angle
 LINE_TOL = 3.0  # px: how far a segment's centres may stray from one line, and a ring's
 # opening lines from one point (RMS)
 MAX_GAP = 60.0  # px: neighbours further apart are not interpolated
 STEPS = 4  # a completed gap holds STEPS - 1 new rectangles
-
-
-def _wrap(angle: float) -> float:
-    """A rectangle angle, defined modulo pi, in (-pi/2, pi/2]."""
-    d = (angle + np.pi / 2) % np.pi - np.pi / 2
-    return float(d if d > -np.pi / 2 else d + np.pi)
-
-
-def _axial_delta(a: float, b: float) -> float:
-    """``b - a`` for rectangle angles, in (-pi/2, pi/2]."""
-    return _wrap(b - a)
 
 
 def ring_centre(rects: np.ndarray) -> tuple[np.ndarray, float]:
@@ -94,7 +83,7 @@ def between(a: np.ndarray, b: np.ndarray, f: float, kind: str, centre=None) -> n
     if kind == "along":
         out[2] = a[2]
         return out
-    out[2] = _wrap(a[2] + f * _axial_delta(a[2], b[2]))
+    out[2] = wrap_angle(a[2] + f * wrap_angle(b[2] - a[2]))  # the shorter turn, mod pi
     oa, ob = a[:2] - centre, b[:2] - centre
     pa, pb = np.arctan2(oa[1], oa[0]), np.arctan2(ob[1], ob[0])
     phi = pa + f * ((pb - pa) % (2 * np.pi))
