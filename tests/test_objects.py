@@ -29,12 +29,13 @@ from s2g_bench.sim.objects.builder import JAW_HEIGHT, JAW_OFFSET, PAD_HALF_WIDTH
 from s2g_bench.sim.objects.categories import GENERATORS
 
 ALL = categories()
+LIBRARY = ALL + categories("extra")  # the benchmark's categories, then the train-only ones
 SEEDS = (0, 1, 2)
 
 
 @pytest.fixture(scope="module")
 def instances() -> dict[tuple[str, int], ObjectInstance]:
-    return {(c, s): sample_instance(c, np.random.default_rng(s)) for c in ALL for s in SEEDS}
+    return {(c, s): sample_instance(c, np.random.default_rng(s)) for c in LIBRARY for s in SEEDS}
 
 
 # ----------------------------------------------------------------------------- metadata
@@ -42,7 +43,7 @@ def instances() -> dict[tuple[str, int], ObjectInstance]:
 
 def test_metadata_and_generators_agree():
     assert len(ALL) >= 40
-    assert set(ALL) == set(GENERATORS)
+    assert set(LIBRARY) == set(GENERATORS)
     raw = json.loads(asset_path("objects", "categories.json").read_text())
     assert raw["version"] == 1 and [c["name"] for c in raw["categories"]] == list(ALL)
     for info in load_categories():
@@ -69,6 +70,18 @@ def test_split_is_about_70_30_and_spread_over_groups():
         members = [i for i in load_categories() if i.group == g]
         assert any(i.split == "seen" for i in members), g
     assert len({i.group for i in load_categories() if i.split == "unseen"}) >= len(groups) - 1
+
+
+def test_extra_categories_stay_out_of_the_benchmark():
+    extra = categories("extra")
+    raw = json.loads(asset_path("objects", "extra_categories.json").read_text())
+    assert raw["version"] == 1 and [c["name"] for c in raw["categories"]] == list(extra)
+    assert len(extra) >= 10 and not set(extra) & set(ALL)
+    for name in extra:
+        info = category_info(name)
+        assert info.split == "extra" and set(info.grasp_parts) <= set(info.parts)
+        assert find_category(info.display_name) is None  # commands never parse to one
+    assert all(c.split != "extra" for c in load_categories())
 
 
 def test_unknown_names_raise():
@@ -128,7 +141,7 @@ def _vertices(inst: ObjectInstance) -> np.ndarray:
     return np.concatenate([pc.vertices for pc in inst.pieces])
 
 
-@pytest.mark.parametrize("category", ALL)
+@pytest.mark.parametrize("category", LIBRARY)
 def test_determinism(category, instances):
     a = instances[(category, 0)]
     b = sample_instance(category, np.random.default_rng(0))
@@ -145,7 +158,7 @@ def test_determinism(category, instances):
     assert any(not np.allclose(p.rgba, q.rgba) for p, q in zip(a.parts, c.parts, strict=True))
 
 
-@pytest.mark.parametrize("category", ALL)
+@pytest.mark.parametrize("category", LIBRARY)
 def test_pieces_are_closed_convex_meshes(category, instances):
     for seed in SEEDS:
         for piece in instances[(category, seed)].pieces:
@@ -158,7 +171,7 @@ def test_pieces_are_closed_convex_meshes(category, instances):
             assert mesh.convex_hull.volume == pytest.approx(piece.volume, rel=1e-6)
 
 
-@pytest.mark.parametrize("category", ALL)
+@pytest.mark.parametrize("category", LIBRARY)
 def test_mass_friction_and_size(category, instances):
     info = category_info(category)
     lo, hi = info.mass_range_g
@@ -233,7 +246,7 @@ def _top(inst, xy, parts=None):
     )
 
 
-@pytest.mark.parametrize("category", ALL)
+@pytest.mark.parametrize("category", LIBRARY)
 def test_grasp_annotations(category, instances):
     for seed in SEEDS[:2]:
         inst = instances[(category, seed)]
@@ -303,7 +316,7 @@ def _drop_scene(seed: int) -> tuple[mujoco.MjModel, list[str]]:
     )
     rng = np.random.default_rng(seed)
     names = []
-    for k, c in enumerate(ALL):
+    for k, c in enumerate(LIBRARY):
         inst = sample_instance(c, rng)
         add_to_spec(
             spec,

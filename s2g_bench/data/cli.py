@@ -17,6 +17,7 @@ def _cmd_generate(args: argparse.Namespace) -> int:
         seed=args.seed,
         oddments=args.oddments,
         oddment_samples=args.oddment_samples,
+        extra_categories=args.extra_categories,
     )
     t0 = time.time()
     manifest = generate(args.out, cfg, progress=not args.quiet)
@@ -63,6 +64,12 @@ def add_subcommands(sub: argparse._SubParsersAction) -> None:
         type=float,
         default=0.5,
         help="share of the oddments that become samples, named by a word naming nothing",
+    )
+    p.add_argument(
+        "--extra-categories",
+        action="store_true",
+        help="train scenes also draw the train-only categories of "
+        "assets/objects/extra_categories.json (opt-in; val and test unchanged)",
     )
     p.add_argument("--quiet", action="store_true")
     p.set_defaults(func=_cmd_generate)

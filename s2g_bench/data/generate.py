@@ -49,6 +49,8 @@ class DataConfig:
         part_share: Share of instructions that name a part (when one is visible).
         oddments: Objects of no category in each train scene of two or more objects.
         oddment_samples: Share of those objects that become samples (named by a novel word).
+        extra_categories: Whether train scenes also draw the train-only categories
+            (``categories("extra")``); their samples' ``category_split`` is ``"extra"``.
     """
 
     samples: dict[str, int] = field(
@@ -61,6 +63,7 @@ class DataConfig:
     part_share: float = 0.5
     oddments: int = 0
     oddment_samples: float = 0.5
+    extra_categories: bool = False
 
     def __post_init__(self) -> None:
         if set(self.samples) != set(SPLITS) or min(self.samples.values()) < 0:
@@ -81,6 +84,8 @@ class DataConfig:
         d["num_objects"] = list(self.num_objects)
         if not self.oddments:  # datasets made before oddments keep their config
             del d["oddments"], d["oddment_samples"]
+        if not self.extra_categories:  # nor before the extra categories
+            del d["extra_categories"]
         return {"format_version": FORMAT_VERSION, **d}
 
 
@@ -113,10 +118,12 @@ class _Phraser:
     """Instructions for a (category, part) from the speech grammar's templates."""
 
     def __init__(self) -> None:
+        from s2g_bench.paths import asset_path
         from s2g_bench.speech.commands import TEMPLATES, load_categories
 
         self.templates = TEMPLATES
-        self.categories = {c.name: c for c in load_categories()}
+        extras = load_categories(asset_path("objects", "extra_categories.json"))
+        self.categories = {c.name: c for c in (*load_categories(), *extras)}
         self.words: list[str] | None = None  # oddments' names, read on first use
 
     def __call__(self, category: str, part: str, phrasing: str, rng: np.random.Generator) -> str:
@@ -324,6 +331,7 @@ def generate(out: str | Path, cfg: DataConfig | None = None, progress: bool = Tr
                 num_objects=list(cfg.num_objects),
                 speech=False,  # the dataset stores a speech reference; audio is made later
                 oddments=cfg.oddments if split == "train" else 0,
+                extra_categories=cfg.extra_categories and split == "train",
             )
         arrays = make_shard(envs[split], phraser, cfg, split, index, n, bar)
         write_npz(out / f"{split}-{index:04d}.npz", arrays)
@@ -347,7 +355,7 @@ def build_manifest(out: Path, cfg: DataConfig) -> dict[str, Any]:
         c["samples"] += len(meta["samples"])
         c["scenes"] += scenes
         for s in meta["samples"]:
-            c[s["category_split"]] = c.get(s["category_split"], 0) + 1  # "none": oddments
+            c[s["category_split"]] = c.get(s["category_split"], 0) + 1  # "none", "extra"
         rows.append(
             {
                 "file": path.name,

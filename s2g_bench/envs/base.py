@@ -49,6 +49,8 @@ class TabletopGraspEnv(gym.Env):
         self.world = TabletopWorld(cfg.width, cfg.height, cfg.settle_time)
         self.executor = GraspExecutor(self.world, cfg.hold_time, cfg.lift_threshold)
         self.categories = categories(cfg.object_split)
+        if cfg.extra_categories:
+            self.categories += categories("extra")
         w, h = cfg.width, cfg.height
         self.observation_space = spaces.Dict(
             {

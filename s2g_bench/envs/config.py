@@ -31,6 +31,9 @@ class EnvConfig:
         max_speech_seconds: Length the ``speech`` observation is padded to.
         oddments: Objects of no category (:mod:`s2g_bench.sim.objects.oddments`) among a
             scene's objects, beyond those its task names, never a target (training data).
+        extra_categories: Whether scenes also draw the train-only categories
+            (``categories("extra")``) beside the seen ones (training data; needs
+            ``object_split="seen"``).
     """
 
     width: int = 224
@@ -47,6 +50,7 @@ class EnvConfig:
     phrasing: str = "train"
     max_speech_seconds: float = 8.0
     oddments: int = 0
+    extra_categories: bool = False
 
     def __post_init__(self) -> None:
         if not (16 <= self.width <= 1024 and 16 <= self.height <= 1024):
@@ -64,6 +68,11 @@ class EnvConfig:
             raise ConfigError(
                 f"oddments must be in [0, {hi - 1}] (a scene keeps one named object), "
                 f"got {self.oddments}"
+            )
+        if self.extra_categories and self.object_split != "seen":
+            raise ConfigError(
+                "extra_categories are train-only: they need object_split='seen', "
+                f"got {self.object_split!r}"
             )
 
 

@@ -1,5 +1,11 @@
 """The object library: category metadata (from ``assets/objects/categories.json``) and seeded
-sampling of instances from the registered generators."""
+sampling of instances from the registered generators.
+
+``assets/objects/extra_categories.json`` adds train-only categories (split ``"extra"``) that no
+env, task or test scene draws unless asked (``EnvConfig.extra_categories``, ``generate
+--extra-categories``): :func:`load_categories`, :func:`find_category` and ``categories("all")``
+keep to the benchmark's seen and unseen ones; :func:`category_info` and
+:func:`sample_instance` know both."""
 
 from __future__ import annotations
 
@@ -17,6 +23,8 @@ from s2g_bench.paths import asset_path
 # Importing the category modules registers their generators.
 from s2g_bench.sim.objects import (  # noqa: F401
     categories_electronics,
+    categories_extra_devices,
+    categories_extra_household,
     categories_food,
     categories_home,
     categories_kitchen,
@@ -27,7 +35,7 @@ from s2g_bench.sim.objects.builder import Builder
 from s2g_bench.sim.objects.categories import GENERATORS
 from s2g_bench.sim.objects.instance import MASS_RANGE, ObjectInstance
 
-Split = Literal["seen", "unseen", "all"]
+Split = Literal["seen", "unseen", "all", "extra"]
 _NAME = re.compile(r"^[a-z][a-z0-9_]*$")
 
 
@@ -43,7 +51,7 @@ class CategoryInfo:
     group: str  # super-category used to spread the split
     parts: tuple[str, ...]
     grasp_parts: tuple[str, ...]
-    split: Literal["seen", "unseen"]
+    split: Literal["seen", "unseen", "extra"]
     mass_range_g: tuple[float, float]
 
     @property
@@ -65,7 +73,7 @@ class CategoryInfo:
         return tuple(self.__dataclass_fields__)
 
 
-def _parse(entry: dict) -> CategoryInfo:
+def _parse(entry: dict, splits: tuple[str, ...] = ("seen", "unseen")) -> CategoryInfo:
     name = entry.get("name")
     if not isinstance(name, str) or not _NAME.match(name):
         raise ConfigError(f"categories.json: bad category name {name!r}")
@@ -74,8 +82,8 @@ def _parse(entry: dict) -> CategoryInfo:
         raise ConfigError(
             f"{name}: grasp_parts {grasp_parts} must be a non-empty subset of {parts}"
         )
-    if entry["split"] not in ("seen", "unseen"):
-        raise ConfigError(f"{name}: split must be 'seen' or 'unseen', got {entry['split']!r}")
+    if entry["split"] not in splits:
+        raise ConfigError(f"{name}: split must be one of {splits}, got {entry['split']!r}")
     lo, hi = (float(v) for v in entry["mass_range_g"])
     if not MASS_RANGE[0] * 1000 <= lo <= hi <= MASS_RANGE[1] * 1000:
         raise ConfigError(f"{name}: mass_range_g {[lo, hi]} must lie within 20-500 g")
@@ -107,14 +115,34 @@ def load_categories() -> tuple[CategoryInfo, ...]:
 
 
 @lru_cache(maxsize=1)
+def load_extra_categories() -> tuple[CategoryInfo, ...]:
+    """The train-only categories, in file order; none shares a name or a spoken name with the
+    benchmark's."""
+    data = json.loads(asset_path("objects", "extra_categories.json").read_text())
+    if data.get("version") != 1:
+        raise ConfigError(f"extra_categories.json: unsupported version {data.get('version')!r}")
+    infos = tuple(_parse(e, ("extra",)) for e in data["categories"])
+    taken = {s for c in load_categories() for s in (c.name.replace("_", " "), *c.spoken_names)}
+    for c in infos:
+        clash = taken & {c.name.replace("_", " "), *c.spoken_names}
+        if clash:
+            raise ConfigError(f"extra category {c.name}: {sorted(clash)} already name another")
+        taken |= {c.name.replace("_", " "), *c.spoken_names}
+    return infos
+
+
+@lru_cache(maxsize=1)
 def _by_name() -> dict[str, CategoryInfo]:
-    return {c.name: c for c in load_categories()}
+    return {c.name: c for c in (*load_categories(), *load_extra_categories())}
 
 
 def categories(split: Split = "all") -> tuple[str, ...]:
-    """Category names of a split ("seen", "unseen" or "all"), in file order."""
+    """Category names of a split ("seen", "unseen", "all" of those two, or the train-only
+    "extra"), in file order."""
+    if split == "extra":
+        return tuple(c.name for c in load_extra_categories())
     if split not in ("seen", "unseen", "all"):
-        raise ConfigError(f"split must be 'seen', 'unseen' or 'all', got {split!r}")
+        raise ConfigError(f"split must be 'seen', 'unseen', 'all' or 'extra', got {split!r}")
     return tuple(c.name for c in load_categories() if split == "all" or c.split == split)
 
 
