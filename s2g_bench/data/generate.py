@@ -5,7 +5,8 @@ object of the scene with a visible ground-truth grasp becomes one *sample*: the 
 naming it (half of them with a part, when one is visible), every ground-truth rectangle of the
 object and a speech reference (text, voice ``joe``, seed, condition ``clean``) that the speech
 cache turns into audio later. Train and validation scenes hold seen categories only
-(``object_split="seen"``); test scenes hold seen and unseen ones (``"all"``), and S and U are
+(``object_split="seen"``; opt-in, train scenes also hold oddments or the train-only
+``categories("extra")``); test scenes hold seen and unseen ones (``"all"``), and S and U are
 taken over the target's category. Instructions use the grammar's ``train`` phrasings in every
 split (the test split measures the grasp detector, not wording); each sample also carries a
 ``heldout`` phrasing of the same target for wording-generalisation studies.

@@ -73,7 +73,7 @@ class CategoryInfo:
         return tuple(self.__dataclass_fields__)
 
 
-def _parse(entry: dict, splits: tuple[str, ...] = ("seen", "unseen")) -> CategoryInfo:
+def _parse(entry: dict, splits: tuple[str, ...]) -> CategoryInfo:
     name = entry.get("name")
     if not isinstance(name, str) or not _NAME.match(name):
         raise ConfigError(f"categories.json: bad category name {name!r}")
@@ -101,13 +101,22 @@ def _parse(entry: dict, splits: tuple[str, ...] = ("seen", "unseen")) -> Categor
     )
 
 
+def _read(filename: str, splits: tuple[str, ...]) -> tuple[CategoryInfo, ...]:
+    """The categories of ``assets/objects/<filename>``, parsed and validated, in file order."""
+    data = json.loads(asset_path("objects", filename).read_text())
+    if data.get("version") != 1:
+        raise ConfigError(f"{filename}: unsupported version {data.get('version')!r}")
+    return tuple(_parse(e, splits) for e in data["categories"])
+
+
+def _said(c: CategoryInfo) -> set[str]:
+    return {c.name.replace("_", " "), *c.spoken_names}
+
+
 @lru_cache(maxsize=1)
 def load_categories() -> tuple[CategoryInfo, ...]:
     """All categories in file order, parsed and validated once."""
-    data = json.loads(asset_path("objects", "categories.json").read_text())
-    if data.get("version") != 1:
-        raise ConfigError(f"categories.json: unsupported version {data.get('version')!r}")
-    infos = tuple(_parse(e) for e in data["categories"])
+    infos = _read("categories.json", ("seen", "unseen"))
     names = [c.name for c in infos]
     if len(set(names)) != len(names):
         raise ConfigError("categories.json: duplicate category names")
@@ -116,18 +125,16 @@ def load_categories() -> tuple[CategoryInfo, ...]:
 
 @lru_cache(maxsize=1)
 def load_extra_categories() -> tuple[CategoryInfo, ...]:
-    """The train-only categories, in file order; none shares a name or a spoken name with the
-    benchmark's."""
-    data = json.loads(asset_path("objects", "extra_categories.json").read_text())
-    if data.get("version") != 1:
-        raise ConfigError(f"extra_categories.json: unsupported version {data.get('version')!r}")
-    infos = tuple(_parse(e, ("extra",)) for e in data["categories"])
-    taken = {s for c in load_categories() for s in (c.name.replace("_", " "), *c.spoken_names)}
+    """The train-only categories, in file order; none shares a name or a spoken name with
+    another category."""
+    infos = _read("extra_categories.json", ("extra",))
+    taken = set().union(*(_said(c) for c in load_categories()))
     for c in infos:
-        clash = taken & {c.name.replace("_", " "), *c.spoken_names}
-        if clash:
-            raise ConfigError(f"extra category {c.name}: {sorted(clash)} already name another")
-        taken |= {c.name.replace("_", " "), *c.spoken_names}
+        if taken & _said(c):
+            raise ConfigError(
+                f"extra category {c.name}: {sorted(taken & _said(c))} already name another"
+            )
+        taken |= _said(c)
     return infos
 
 
