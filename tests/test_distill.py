@@ -8,13 +8,12 @@ import torch
 
 from s2g_bench.errors import ConfigError
 from s2g_bench.models.teacher import Teacher, TeacherConfig
+from s2g_bench.models.vocabulary import benchmark_words, novel_words
 from s2g_bench.train.distill import (
-    benchmark_words,
     check_members,
     distill_loss,
     ensemble_targets,
     novel_instructions,
-    novel_words,
 )
 
 SMALL = TeacherConfig(widths=(4, 8, 8, 16), mask_head=True)

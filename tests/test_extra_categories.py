@@ -11,8 +11,8 @@ from s2g_bench.data.generate import DataConfig, generate
 from s2g_bench.data.shards import read_json_array
 from s2g_bench.errors import ConfigError
 from s2g_bench.models.text_encoder import mean_pool, shared_text_encoder
+from s2g_bench.models.vocabulary import benchmark_words
 from s2g_bench.sim.objects import categories, category_info
-from s2g_bench.train.distill import benchmark_words
 
 ENV_IDS = ["S2G-SingleObject-v0", "S2G-MultiObject-v0"]
 

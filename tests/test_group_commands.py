@@ -2,7 +2,7 @@
 
 import pytest
 
-from s2g_bench.train.distill import benchmark_words
+from s2g_bench.models.vocabulary import benchmark_words
 from s2g_bench.train.group_commands import GROUP_PHRASES, group_instruction, group_instructions
 
 

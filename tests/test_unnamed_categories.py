@@ -3,8 +3,8 @@
 import pytest
 
 from s2g_bench.errors import ConfigError
+from s2g_bench.models.vocabulary import benchmark_words
 from s2g_bench.sim.objects import categories
-from s2g_bench.train.distill import benchmark_words
 from s2g_bench.train.unnamed_categories import unnamed_categories, unnamed_instructions
 
 

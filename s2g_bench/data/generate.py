@@ -145,12 +145,12 @@ class _Phraser:
 
 
 def oddment_words() -> list[str]:
-    """Words of MiniLM's vocabulary (:func:`~s2g_bench.train.distill.novel_words`) that are
+    """Words of MiniLM's vocabulary (:func:`~s2g_bench.models.vocabulary.novel_words`) that are
     none of the benchmark's category names, synonyms, part names or template words, seen and
     unseen alike: the names oddments get."""
+    from s2g_bench.models.vocabulary import benchmark_words, novel_words
     from s2g_bench.sim.objects.library import load_categories
     from s2g_bench.speech.commands import TEMPLATES
-    from s2g_bench.train.distill import benchmark_words, novel_words
 
     texts = [t for kinds in TEMPLATES.values() for ts in kinds.values() for t in ts]
     texts += [p.replace("_", " ") for c in load_categories() for p in c.parts]

@@ -30,6 +30,7 @@ from s2g_bench.data.augment import (
 from s2g_bench.data.dataset import GraspDataset, make_loader
 from s2g_bench.errors import CheckpointError, ConfigError
 from s2g_bench.models.teacher import Teacher, TeacherConfig
+from s2g_bench.models.vocabulary import benchmark_words, novel_words
 from s2g_bench.train.checkpoint import (
     latest_checkpoint,
     load_checkpoint,
@@ -38,12 +39,10 @@ from s2g_bench.train.checkpoint import (
     save_checkpoint,
 )
 from s2g_bench.train.distill import (
-    benchmark_words,
     check_members,
     distill_loss,
     ensemble_targets,
     novel_instructions,
-    novel_words,
 )
 from s2g_bench.train.group_commands import group_instructions
 from s2g_bench.train.unnamed_categories import unnamed_categories, unnamed_instructions

@@ -6,7 +6,7 @@ time. Its misses on unseen targets land on seen objects at the scenes' own rate
 (``benchmarks/teacher_breakdown.py``'s ``missed_to``). Here a few seen categories stand in for
 unseen ones throughout the run: whenever one is the target, its spoken name in the command is
 replaced by a word naming nothing in the benchmark (one of
-:func:`~s2g_bench.train.distill.novel_words`, fixed per sample), with the same ground truth.
+:func:`~s2g_bench.models.vocabulary.novel_words`, fixed per sample), with the same ground truth.
 Their objects stay in the scenes as distractors of every other command. This is a probe of
 mutual exclusivity (Gandhi and Lake, 2020), not a recipe to ship: the held-out categories'
 names are never trained, so seen success falls on them.
@@ -19,8 +19,8 @@ from collections.abc import Sequence
 import numpy as np
 
 from s2g_bench.errors import ConfigError
+from s2g_bench.models.vocabulary import benchmark_words, novel_words
 from s2g_bench.sim.objects import categories
-from s2g_bench.train.distill import benchmark_words, novel_words
 from s2g_bench.train.group_commands import group_instruction
 
 
