@@ -73,10 +73,10 @@ class CategoryInfo:
         return tuple(self.__dataclass_fields__)
 
 
-def _parse(entry: dict, splits: tuple[str, ...]) -> CategoryInfo:
+def _parse(entry: dict, splits: tuple[str, ...], filename: str) -> CategoryInfo:
     name = entry.get("name")
     if not isinstance(name, str) or not _NAME.match(name):
-        raise ConfigError(f"categories.json: bad category name {name!r}")
+        raise ConfigError(f"{filename}: bad category name {name!r}")
     parts, grasp_parts = tuple(entry["parts"]), tuple(entry["grasp_parts"])
     if not grasp_parts or not set(grasp_parts) <= set(parts):
         raise ConfigError(
@@ -106,7 +106,7 @@ def _read(filename: str, splits: tuple[str, ...]) -> tuple[CategoryInfo, ...]:
     data = json.loads(asset_path("objects", filename).read_text())
     if data.get("version") != 1:
         raise ConfigError(f"{filename}: unsupported version {data.get('version')!r}")
-    return tuple(_parse(e, splits) for e in data["categories"])
+    return tuple(_parse(e, splits, filename) for e in data["categories"])
 
 
 def _said(c: CategoryInfo) -> set[str]:
