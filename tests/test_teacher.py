@@ -205,6 +205,45 @@ def test_fusion_per_path_gives_each_path_its_own_half_of_the_cls():
     assert model.fusion.image_proj.weight.grad.abs().sum() > 0
 
 
+def test_fusion_ensemble_averages_independent_fusions_into_one_cls():
+    """``fusion_ensemble`` K: K fusions from their own initial weights, the one [CLS] (B, 384)
+    and the image-free query their means; every other weight starts as without them."""
+    from s2g_bench.errors import ConfigError
+
+    for bad in ({"fusion_ensemble": 0}, {"fusion_ensemble": 2, "two_stream": True}):
+        with pytest.raises(ConfigError, match="fusion_ensemble"):
+            TeacherConfig(**bad)
+    assert TeacherConfig.from_json({"mask_head": True}).fusion_ensemble == 1
+    small = {"widths": (4, 8, 8, 16), "mask_head": True}
+    torch.manual_seed(0)
+    plain = Teacher(TeacherConfig(**small)).state_dict()
+    torch.manual_seed(0)
+    model = Teacher(TeacherConfig(**small, fusion_ensemble=3))
+    state = model.state_dict()
+    extra = {k for k in state if k.startswith("more_fusions.")}
+    assert extra and set(state) - extra == set(plain)
+    assert all(torch.equal(plain[k], state[k]) for k in plain)
+    a, b, c = model.fusions
+    assert not torch.equal(a.image_proj.weight, b.image_proj.weight)
+    tokens, mask = model.text_tokens(["grasp the mug by its handle", "grasp the pear"])
+    rgb = _images(2)
+    model.eval()
+    with torch.no_grad():
+        out = model(rgb, tokens, mask)
+        bottleneck = model.encode_image(rgb)[3]
+        each = [f(tokens, mask, bottleneck) for f in (a, b, c)]
+        torch.testing.assert_close(out["cls"], torch.stack(each).mean(0))
+        assert out["cls"].shape == (2, 384)
+        query = model.text_query(tokens, mask)
+        torch.testing.assert_close(
+            query, torch.stack([f.query(tokens, mask) for f in (a, b, c)]).mean(0)
+        )
+    torch.nn.init.normal_(model.film.weight, std=0.1)  # FiLMs start at 0: make the [CLS] matter
+    model.train()
+    model(rgb, tokens, mask)["maps"].square().mean().backward()
+    assert all(f.image_proj.weight.grad.abs().sum() > 0 for f in (a, b, c))
+
+
 def test_mask_similarity_scores_text_free_pixels_against_the_cls():
     """``mask_similarity``: the mask logits are ``scale * cosine + bias`` between pixel
     embeddings the [CLS] never touches and the [CLS]'s projection; it needs a mask head."""

@@ -48,6 +48,12 @@ channel but the scaled cosine between a pixel embedding of the encoder's feature
 reaches, and a projection of the [CLS] (:class:`MaskSimilarity`), as LSeg scores pixels against
 a label's embedding: the words choose pixels through one dot product (README).
 
+With ``fusion_ensemble`` K > 1 (opt-in; one image path) there are K fusions, each from its own
+initial weights, and the one [CLS] (B, 384) is the mean of theirs. What a network makes of a
+name it never learnt is set largely by its initial weights (two seeds of one recipe differ by
+0.07 to 0.10 in U: README); the mean of K readings varies less, and the students still distil
+one [CLS].
+
 Typical use::
 
     model = Teacher(TeacherConfig())
@@ -100,6 +106,8 @@ class TeacherConfig:
         decode_at_half: The decoder's last stage (with the stem's skip) and the grasp head run
             at the maps' own resolution, half the crop's, instead of a quarter upsampled
             twofold (GR-ConvNet and LGD predict at the input's).
+        fusion_ensemble: Fusions, each from its own initial weights, whose [CLS] (and
+            image-free queries) are averaged into the one [CLS]; one image path.
     """
 
     widths: tuple[int, ...] = (16, 32, 64, 128)
@@ -116,8 +124,14 @@ class TeacherConfig:
     fusion_per_path: bool = False
     mask_similarity: bool = False
     decode_at_half: bool = False
+    fusion_ensemble: int = 1
 
     def __post_init__(self) -> None:
+        if self.fusion_ensemble < 1 or (self.fusion_ensemble > 1 and self.two_stream):
+            raise ConfigError(
+                "fusion_ensemble must be >= 1, and above 1 needs one image path, got "
+                f"{self.fusion_ensemble} with two_stream={self.two_stream}"
+            )
         if self.mask_similarity and (not self.mask_head or self.two_stream):
             raise ConfigError(
                 "mask_similarity replaces the mask head's logits: it needs "
@@ -142,6 +156,7 @@ class TeacherConfig:
             "fusion_per_path": False,
             "mask_similarity": False,
             "decode_at_half": False,
+            "fusion_ensemble": 1,
         }
         d = {**old, **new, **d}  # older cards
         return cls(**{k: tuple(v) if isinstance(v, list) else v for k, v in d.items()})
@@ -172,6 +187,11 @@ class Teacher(nn.Module):
             self.rgb_path = ImagePath(cfg, 3)
         if cfg.mask_similarity:
             self.similarity = MaskSimilarity(cfg.widths, TOKEN_DIM)
+        if cfg.fusion_ensemble > 1:  # created last, so the other weights start as without them
+            self.more_fusions = nn.ModuleList(
+                Fusion(cfg.widths[-1], TOKEN_DIM, cfg.fusion_heads, cfg.fusion_layers)
+                for _ in range(cfg.fusion_ensemble - 1)
+            )
 
     # --- pieces -------------------------------------------------------------------------------
     @property
@@ -215,8 +235,11 @@ class Teacher(nn.Module):
 
     @property
     def fusions(self) -> list[nn.Module]:
-        """The fusions: one, or with ``fusion_per_path`` each path's (their [CLS] side by side)."""
-        return [p.fusion for p in self.paths] if self.cfg.fusion_per_path else [self.fusion]
+        """The fusions: one, with ``fusion_per_path`` each path's (their [CLS] side by side),
+        with ``fusion_ensemble`` K the K whose [CLS] are averaged."""
+        if self.cfg.fusion_per_path:
+            return [p.fusion for p in self.paths]
+        return [self.fusion, *getattr(self, "more_fusions", ())]
 
     def encode_image(self, images: torch.Tensor) -> list[torch.Tensor]:
         """Encoder features [H/2, H/4, H/8, H/16] of the preprocessed crop; with
@@ -238,13 +261,18 @@ class Teacher(nn.Module):
             pairs = zip(self.fusions, bottlenecks, strict=True)
             return torch.cat([f(tokens, mask, b) for f, b in pairs], dim=1)
         image = bottlenecks[0] if len(bottlenecks) == 1 else torch.cat(bottlenecks, dim=1)
+        if self.cfg.fusion_ensemble > 1:
+            return torch.stack([f(tokens, mask, image) for f in self.fusions]).mean(0)
         return self.fusion(tokens, mask, image)
 
     def text_query(self, tokens: torch.Tensor, mask: torch.Tensor) -> torch.Tensor:
         """(B, ``cls_dim``) the fusion's image-free [CLS] query (:meth:`Fusion.query`) of a token
         sequence (B, T, 384) with mask (B, T); with ``fusion_per_path``, each fusion's, side by
-        side."""
-        return torch.cat([f.query(tokens, mask) for f in self.fusions], dim=1)
+        side; with ``fusion_ensemble``, their mean."""
+        queries = [f.query(tokens, mask) for f in self.fusions]
+        if self.cfg.fusion_ensemble > 1:
+            return torch.stack(queries).mean(0)
+        return torch.cat(queries, dim=1)
 
     @torch.no_grad()
     def encode_text(self, images: torch.Tensor, texts: Sequence[str]) -> torch.Tensor:

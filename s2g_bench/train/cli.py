@@ -29,6 +29,7 @@ def _cmd_train(args: argparse.Namespace) -> int:
         sentence_query=args.sentence_query,
         mask_similarity=args.mask_similarity,
         decode_at_half=args.decode_at_half,
+        fusion_ensemble=args.fusion_ensemble,
     )
     cfg = TrainConfig(
         data=str(args.data),
@@ -186,6 +187,13 @@ def add_subcommands(sub: argparse._SubParsersAction) -> None:
         "--sentence-query",
         action="store_true",
         help="start the fusion's [CLS] query from MiniLM's mean-pooled sentence embedding",
+    )
+    p.add_argument(
+        "--fusion-ensemble",
+        type=int,
+        default=1,
+        metavar="K",
+        help="K fusions from their own initial weights, the one [CLS] the mean of theirs",
     )
     p.add_argument(
         "--mask-similarity",
