@@ -51,8 +51,9 @@ a label's embedding: the words choose pixels through one dot product (README).
 With ``fusion_ensemble`` K > 1 (opt-in; one image path) there are K fusions, each from its own
 initial weights, and the one [CLS] (B, 384) is the mean of theirs. What a network makes of a
 name it never learnt is set largely by its initial weights (two seeds of one recipe differ by
-0.07 to 0.10 in U: README); the mean of K readings varies less, and the students still distil
-one [CLS].
+0.07 to 0.10 in U: README), and the mean of K readings was meant to vary less while the
+students still distil one [CLS]. Trained only through their mean, four fusions split one code
+between them instead (members' [CLS] near orthogonal) and scored test H 0.435: README.
 
 Typical use::
 
