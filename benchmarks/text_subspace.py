@@ -26,20 +26,19 @@ from teacher_args import split_for, teacher_parser, top1_metrics
 
 from s2g_bench.data.dataset import GraspDataset, make_loader
 from s2g_bench.models.postprocess import maps_to_image_rects
-from s2g_bench.models.text_encoder import shared_text_encoder
 from s2g_bench.paths import default_dataset_dir
 from s2g_bench.train.policy import load_teacher
 
 
 @torch.no_grad()
 def token_basis(
-    texts: list[str], batch: int = 256
+    model, texts: list[str], batch: int = 256
 ) -> tuple[torch.Tensor, torch.Tensor, np.ndarray]:
     """Mean (384,), principal directions (384, 384) as columns and each one's variance share,
-    over the real tokens of ``texts``."""
+    over the real tokens of ``texts`` as ``model``'s fusion reads them (its ``text_tokens``)."""
     rows = []
     for i in range(0, len(texts), batch):
-        tokens, mask = shared_text_encoder().tokens(texts[i : i + batch])
+        tokens, mask = model.text_tokens(texts[i : i + batch])
         rows.append(tokens[mask.bool()])
     x = torch.cat(rows).double()
     mean = x.mean(0)
@@ -91,7 +90,7 @@ def main() -> None:
     model = load_teacher(args.policy)
     train = GraspDataset(args.data or default_dataset_dir(), "train")
     texts = sorted({s["instruction"] for s in train.samples})
-    mean, directions, share = token_basis(texts)
+    mean, directions, share = token_basis(model, texts)
     out = {"policy": args.policy, "split": args.split, "train_commands": len(texts)}
     ds = split_for(model, args)
     for keep in args.keep:
