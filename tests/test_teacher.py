@@ -500,6 +500,54 @@ def test_machine_record_names_kernel_pins(monkeypatch):
     assert machine_record()["kernel_env"] == {"ONEDNN_MAX_CPU_ISA": "AVX2"}
 
 
+def test_reseeded_branch_shares_the_trunk_then_draws_its_own_batches(tmp_path):
+    """A run reseeded from epoch 1 is the plain run through epoch 0, then another; a branch
+    from the plain run's epoch-0 checkpoint equals it from scratch, weight for weight."""
+    import dataclasses
+
+    from safetensors.torch import load_file
+
+    from s2g_bench.errors import ConfigError
+    from s2g_bench.train.teacher import TrainConfig, train_teacher
+
+    data = _tiny_data(tmp_path / "data", train=8, test=0)
+    plain = TrainConfig(
+        data=str(data),
+        out=str(tmp_path / "plain"),
+        model=TeacherConfig(widths=(4, 8, 8, 16), mask_head=True),
+        epochs=2,
+        batch_size=2,
+        threads=1,
+        val_limit=2,
+        hflip=True,
+    )
+    reseeded = dataclasses.replace(plain, out=str(tmp_path / "reseeded"), reseed_from=1, reseed=7)
+    assert [reseeded.epoch_seed(e) for e in (0, 1)] == [0, 7]
+
+    def weights(json_path):
+        tensors = load_file(str(json_path.with_suffix(".safetensors")))
+        return {k: v for k, v in tensors.items() if k.startswith("model.")}
+
+    plain_last = train_teacher(plain, progress=False)
+    full = train_teacher(reseeded, progress=False)
+    trunk = tmp_path / "plain" / "ckpt-000.json"
+    same = weights(tmp_path / "reseeded" / "ckpt-000.json")
+    for key, value in weights(trunk).items():
+        torch.testing.assert_close(same[key], value, rtol=0, atol=0)
+    branch = dataclasses.replace(reseeded, out=str(tmp_path / "branch"))
+    branched = train_teacher(branch, progress=False, branch_from=trunk)
+    assert json.loads(branched.read_text())["branched_from"]["epoch"] == 0
+    want, got = weights(full), weights(branched)
+    for key in want:
+        torch.testing.assert_close(got[key], want[key], rtol=0, atol=0)
+    assert any(not torch.equal(want[k], v) for k, v in weights(plain_last).items())
+    with pytest.raises(ConfigError, match="after reseeding starts"):
+        late = dataclasses.replace(reseeded, out=str(tmp_path / "late"))
+        train_teacher(late, progress=False, branch_from=tmp_path / "reseeded" / "ckpt-001.json")
+    with pytest.raises(ConfigError, match="reseed_from"):
+        train_teacher(dataclasses.replace(reseeded, reseed_from=2), progress=False)
+
+
 def test_weight_average_is_the_mean_and_survives_a_checkpoint():
     from s2g_bench.train.swa import WeightAverage, average_weights
 

@@ -54,6 +54,8 @@ def _cmd_train(args: argparse.Namespace) -> int:
         distill_novel=args.distill_novel,
         swa_start=args.swa_start,
         swa_every=args.swa_every,
+        reseed_from=args.reseed[0] if args.reseed else None,
+        reseed=args.reseed[1] if args.reseed else 1,
         completed_labels=args.completed_labels,
     )
     last = train_teacher(cfg, progress=not args.quiet, branch_from=args.branch_from)
@@ -246,11 +248,20 @@ def add_subcommands(sub: argparse._SubParsersAction) -> None:
         "--swa-every", type=int, default=50, metavar="STEPS", help="steps between SWA snapshots"
     )
     p.add_argument(
+        "--reseed",
+        type=int,
+        nargs=2,
+        default=None,
+        metavar=("EPOCH", "SEED"),
+        help="from this epoch on, draw the batch order and augmentations from SEED (a branch "
+        "of the run with --branch-from, for a model soup)",
+    )
+    p.add_argument(
         "--branch-from",
         default=None,
         metavar="CKPT",
         help="start from this checkpoint JSON of a run with the same config but for the SWA "
-        "flags, taken before SWA starts (its epochs are this run's, step for step)",
+        "and --reseed flags, taken before they act (its epochs are this run's, step for step)",
     )
     p.add_argument(
         "--completed-labels",

@@ -2,8 +2,8 @@
 
 ``train_teacher(cfg)`` resumes from the newest checkpoint in ``cfg.out`` when there is one
 (same config required), so a killed run continues where its last finished epoch left it. The
-order of batches in epoch ``e`` depends only on ``(seed, e)``, and torch's RNG state is in the
-checkpoint, so a resumed run repeats an uninterrupted one's batches.
+order of batches in epoch ``e`` depends only on ``(seed, e)`` (``TrainConfig.epoch_seed``), and
+torch's RNG state is in the checkpoint, so a resumed run repeats an uninterrupted one's batches.
 """
 
 from __future__ import annotations
@@ -60,7 +60,7 @@ class TrainConfig:
         batch_size: Samples a batch (whole scenes; a batch may hold a few fewer).
         lr: Peak AdamW learning rate (linear warm-up over 200 steps, cosine decay).
         weight_decay: AdamW weight decay.
-        seed: Initialisation and batch-order seed.
+        seed: Initialisation and batch-order seed (the order's until ``reseed_from``).
         threads: torch CPU threads.
         train_limit: Use only the first N train samples (None: all).
         val_limit: Samples of the val split scored after each epoch.
@@ -110,6 +110,13 @@ class TrainConfig:
             it the run is the plain one, step for step, so a run can branch from a plain run's
             checkpoint of an earlier epoch (``train_teacher(branch_from=...)``). None: off.
         swa_every: Steps between SWA's weight snapshots.
+        reseed_from: From this epoch on, the batch order and every per-epoch draw (mirrors,
+            turns, commands, noise) come from ``reseed`` in place of ``seed``. Runs that differ
+            only in ``reseed`` share their first ``reseed_from`` epochs step for step and then
+            see the scenes in other orders: branches of one trajectory, which a run can start
+            from the plain run's checkpoint of an earlier epoch (``branch_from``), for a model
+            soup (``benchmarks/branch_soup.py``). None: off.
+        reseed: The seed of those draws from ``reseed_from`` on.
         completed_labels: Train (and score the val split) on every object's rectangles plus
             those between neighbouring proposals of a part
             (:mod:`s2g_bench.data.label_completion`), not the annotated proposals alone.
@@ -139,7 +146,15 @@ class TrainConfig:
     distill_novel: float = 0.0
     swa_start: int | None = None
     swa_every: int = 50
+    reseed_from: int | None = None
+    reseed: int = 1
     completed_labels: bool = False
+
+    def epoch_seed(self, epoch: int) -> int:
+        """The seed of ``epoch``'s batch order and draws: ``reseed`` from ``reseed_from`` on."""
+        if self.reseed_from is not None and epoch >= self.reseed_from:
+            return self.reseed
+        return self.seed
 
     def to_json(self) -> dict[str, Any]:
         d = asdict(self)
@@ -162,12 +177,14 @@ _OLD_DEFAULTS = {
     "distill_novel": 0.0,
     "swa_start": None,
     "swa_every": 50,
+    "reseed_from": None,
+    "reseed": 1,
     "completed_labels": False,
 }
 
-# Fields that act only from ``swa_start`` on: a run may branch from a checkpoint of another
-# run that differs in these alone, taken before either run's SWA begins.
-_SWA_FIELDS = ("swa_start", "swa_every")
+# Fields that act only from ``swa_start`` or ``reseed_from`` on: a run may branch from a
+# checkpoint of another run that differs in these alone, taken before either run's start.
+_BRANCH_FIELDS = ("swa_start", "swa_every", "reseed_from", "reseed")
 
 POSITIVE_WEIGHT = 10.0  # weight of the quality map's positive pixels
 
@@ -285,20 +302,22 @@ def _mirror_targets(
 
 def _check_branch_point(branch_from: Path, cfg: TrainConfig) -> None:
     """Checks that ``cfg``'s run passes through checkpoint ``branch_from`` of another run: the
-    configs agree but for SWA's fields and neither run's SWA has begun by then."""
+    configs agree but for the fields of SWA and reseeding, and neither has begun in either run
+    by then."""
     try:
         record = json.loads(Path(branch_from).read_text())
         stored, epoch = record["train_config"], record["epoch"]
     except (OSError, json.JSONDecodeError, KeyError) as exc:
         raise CheckpointError(f"{branch_from}: not a teacher checkpoint ({exc})") from exc
-    if not _same_run(stored, cfg, ignore=_SWA_FIELDS):
+    if not _same_run(stored, cfg, ignore=_BRANCH_FIELDS):
         raise ConfigError(f"{branch_from} is from a run with another config; cannot branch")
-    for start in (stored.get("swa_start"), cfg.swa_start):
-        if start is not None and epoch + 1 > start:
-            raise ConfigError(
-                f"{branch_from} ends epoch {epoch}, after SWA starts at epoch {start}; "
-                "branch from an earlier checkpoint"
-            )
+    for field_name, what in (("swa_start", "SWA starts"), ("reseed_from", "reseeding starts")):
+        for start in (stored.get(field_name), getattr(cfg, field_name)):
+            if start is not None and epoch + 1 > start:
+                raise ConfigError(
+                    f"{branch_from} ends epoch {epoch}, after {what} at epoch {start}; "
+                    "branch from an earlier checkpoint"
+                )
     if epoch + 1 >= cfg.epochs:
         raise ConfigError(f"{branch_from} ends epoch {epoch}: nothing of {cfg.epochs} is left")
 
@@ -343,6 +362,10 @@ def train_teacher(
         )
     if cfg.swa_every < 1:
         raise ConfigError(f"swa_every must be >= 1 step, got {cfg.swa_every}")
+    if cfg.reseed_from is not None and not 1 <= cfg.reseed_from < cfg.epochs:
+        raise ConfigError(
+            f"reseed_from must be an epoch in [1, {cfg.epochs - 1}], got {cfg.reseed_from}"
+        )
     torch.set_num_threads(cfg.threads)
     out = Path(cfg.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -403,14 +426,15 @@ def train_teacher(
     hold = None if cfg.swa_start is None else cfg.swa_start * steps_per_epoch
     for epoch in range(start, cfg.epochs):
         model.train()
-        loader = make_loader(train, cfg.batch_size, seed=cfg.seed * 1000 + epoch)
-        flips = np.random.default_rng([cfg.seed, epoch])
-        vflips = np.random.default_rng([cfg.seed, epoch, 1])
-        novel_draws = np.random.default_rng([cfg.seed, epoch, 3])
-        affines = np.random.default_rng([cfg.seed, epoch, 4])
-        group_draws = np.random.default_rng([cfg.seed, epoch, 5])
+        seed = cfg.epoch_seed(epoch)
+        loader = make_loader(train, cfg.batch_size, seed=seed * 1000 + epoch)
+        flips = np.random.default_rng([seed, epoch])
+        vflips = np.random.default_rng([seed, epoch, 1])
+        novel_draws = np.random.default_rng([seed, epoch, 3])
+        affines = np.random.default_rng([seed, epoch, 4])
+        group_draws = np.random.default_rng([seed, epoch, 5])
         noise = torch.Generator().manual_seed(
-            int(np.random.default_rng([cfg.seed, epoch, 2]).integers(2**62))
+            int(np.random.default_rng([seed, epoch, 2]).integers(2**62))
         )
         t0, losses = time.time(), []
         bar = tqdm(loader, desc=f"epoch {epoch + 1}/{cfg.epochs}", disable=not progress)
