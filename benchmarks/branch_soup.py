@@ -16,6 +16,8 @@ Scored on the split, top-1 rectangles: ``branches``, each branch's last checkpoi
 ``first_bn``, the first branch with its BatchNorm statistics recomputed over the train split
 (which separates that effect from the averaging); ``soup``, the mean of all branches' weights,
 statistics recomputed the same way; with ``--pairs`` also the soup of every pair. Prints JSON.
+Three branches of the shipped recipe from epoch 10 differed by 0.018 in U and their soup scored
+about their mean (test H 0.451): README.
 """
 
 from __future__ import annotations
