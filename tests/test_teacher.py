@@ -500,47 +500,59 @@ def test_machine_record_names_kernel_pins(monkeypatch):
     assert machine_record()["kernel_env"] == {"ONEDNN_MAX_CPU_ISA": "AVX2"}
 
 
+def _small_plain_run(tmp_path: Path, epochs: int, batch_size: int):
+    """A plain mirrored run of a tiny masked teacher on 8 tiny train samples, out ``plain``."""
+    from s2g_bench.train.teacher import TrainConfig
+
+    return TrainConfig(
+        data=str(_tiny_data(tmp_path / "data", train=8, test=0)),
+        out=str(tmp_path / "plain"),
+        model=TeacherConfig(widths=(4, 8, 8, 16), mask_head=True),
+        epochs=epochs,
+        batch_size=batch_size,
+        threads=1,
+        val_limit=2,
+        hflip=True,
+    )
+
+
+def _assert_same_weights(got: dict[str, torch.Tensor], want: dict[str, torch.Tensor]) -> None:
+    assert got.keys() == want.keys()
+    for key in want:
+        torch.testing.assert_close(got[key], want[key], rtol=0, atol=0)
+
+
+def _model_weights(json_path: Path) -> dict[str, torch.Tensor]:
+    """A checkpoint's model tensors."""
+    from safetensors.torch import load_file
+
+    tensors = load_file(str(json_path.with_suffix(".safetensors")))
+    return {k: v for k, v in tensors.items() if k.startswith("model.")}
+
+
 def test_reseeded_branch_shares_the_trunk_then_draws_its_own_batches(tmp_path):
     """A run reseeded from epoch 1 is the plain run through epoch 0, then another; a branch
     from the plain run's epoch-0 checkpoint equals it from scratch, weight for weight."""
     import dataclasses
 
-    from safetensors.torch import load_file
-
     from s2g_bench.errors import ConfigError
-    from s2g_bench.train.teacher import TrainConfig, train_teacher
+    from s2g_bench.train.teacher import train_teacher
 
-    data = _tiny_data(tmp_path / "data", train=8, test=0)
-    plain = TrainConfig(
-        data=str(data),
-        out=str(tmp_path / "plain"),
-        model=TeacherConfig(widths=(4, 8, 8, 16), mask_head=True),
-        epochs=2,
-        batch_size=2,
-        threads=1,
-        val_limit=2,
-        hflip=True,
-    )
+    plain = _small_plain_run(tmp_path, epochs=2, batch_size=2)
     reseeded = dataclasses.replace(plain, out=str(tmp_path / "reseeded"), reseed_from=1, reseed=7)
     assert [reseeded.epoch_seed(e) for e in (0, 1)] == [0, 7]
-
-    def weights(json_path):
-        tensors = load_file(str(json_path.with_suffix(".safetensors")))
-        return {k: v for k, v in tensors.items() if k.startswith("model.")}
-
     plain_last = train_teacher(plain, progress=False)
     full = train_teacher(reseeded, progress=False)
     trunk = tmp_path / "plain" / "ckpt-000.json"
-    same = weights(tmp_path / "reseeded" / "ckpt-000.json")
-    for key, value in weights(trunk).items():
-        torch.testing.assert_close(same[key], value, rtol=0, atol=0)
+    _assert_same_weights(
+        _model_weights(tmp_path / "reseeded" / "ckpt-000.json"), _model_weights(trunk)
+    )
     branch = dataclasses.replace(reseeded, out=str(tmp_path / "branch"))
     branched = train_teacher(branch, progress=False, branch_from=trunk)
     assert json.loads(branched.read_text())["branched_from"]["epoch"] == 0
-    want, got = weights(full), weights(branched)
-    for key in want:
-        torch.testing.assert_close(got[key], want[key], rtol=0, atol=0)
-    assert any(not torch.equal(want[k], v) for k, v in weights(plain_last).items())
+    want = _model_weights(full)
+    _assert_same_weights(_model_weights(branched), want)
+    assert any(not torch.equal(want[k], v) for k, v in _model_weights(plain_last).items())
     with pytest.raises(ConfigError, match="after reseeding starts"):
         late = dataclasses.replace(reseeded, out=str(tmp_path / "late"))
         train_teacher(late, progress=False, branch_from=tmp_path / "reseeded" / "ckpt-001.json")
@@ -572,30 +584,11 @@ def test_swa_run_branches_and_resumes_step_for_step(tmp_path):
     import dataclasses
     import shutil
 
-    from safetensors.torch import load_file
-
     from s2g_bench.errors import ConfigError
-    from s2g_bench.train.teacher import TrainConfig, train_teacher
+    from s2g_bench.train.teacher import train_teacher
 
-    data = _tiny_data(tmp_path / "data", train=8, test=0)
-    plain = TrainConfig(
-        data=str(data),
-        out=str(tmp_path / "plain"),
-        model=TeacherConfig(widths=(4, 8, 8, 16), mask_head=True),
-        epochs=3,
-        batch_size=4,
-        threads=1,
-        val_limit=2,
-        hflip=True,
-    )
+    plain = _small_plain_run(tmp_path, epochs=3, batch_size=4)
     swa = dataclasses.replace(plain, out=str(tmp_path / "swa"), swa_start=1, swa_every=1)
-
-    def weights(json_path):
-        return {
-            k: v
-            for k, v in load_file(str(json_path.with_suffix(".safetensors"))).items()
-            if k.startswith("model.")
-        }
 
     full = train_teacher(swa, progress=False)
     record = json.loads(full.read_text())
@@ -618,13 +611,10 @@ def test_swa_run_branches_and_resumes_step_for_step(tmp_path):
     branch = dataclasses.replace(swa, out=str(tmp_path / "branch"))
     branched = train_teacher(branch, progress=False, branch_from=point)
     assert json.loads(branched.read_text())["branched_from"]["epoch"] == 0
-    want = weights(full)
+    want = _model_weights(full)
     for other in (resumed, branched):
-        got = weights(other)
-        assert got.keys() == want.keys()
-        for key in want:
-            torch.testing.assert_close(got[key], want[key], rtol=0, atol=0)
-    assert any(not torch.equal(want[k], v) for k, v in weights(plain_last).items())
+        _assert_same_weights(_model_weights(other), want)
+    assert any(not torch.equal(want[k], v) for k, v in _model_weights(plain_last).items())
     # A branch point inside SWA, or another run's config, is refused.
     with pytest.raises(ConfigError, match="after SWA starts"):
         late = dataclasses.replace(swa, out=str(tmp_path / "late"))
