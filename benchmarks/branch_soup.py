@@ -28,7 +28,6 @@ import json
 from pathlib import Path
 
 import torch
-from checkpoint_average import checkpoint_weights
 
 from s2g_bench.data.dataset import GraspDataset
 from s2g_bench.train.evaluate import evaluate_model
@@ -49,10 +48,13 @@ def main() -> None:
     torch.set_num_threads(args.threads)
     paths = [Path(p) for p in args.branches]
     records = [json.loads(p.read_text()) for p in paths]
-    model = load_teacher(paths[0])
-    for path in paths[1:]:
-        if load_teacher(path).cfg != model.cfg:
+    members = [load_teacher(p) for p in paths]
+    model = members[0]  # scored as trained, then with its statistics recomputed, then the soups
+    for path, member in zip(paths[1:], members[1:], strict=True):
+        if member.cfg != model.cfg:
             raise SystemExit(f"{path}: another architecture than {paths[0]}; no soup")
+    # Copies: the soups load into the first branch's own tensors.
+    weights = [{k: v.clone() for k, v in m.state_dict().items()} for m in members]
     train_cfg = records[0]["train_config"]
     data = args.data or train_cfg["data"]
     cfg = model.cfg
@@ -66,11 +68,10 @@ def main() -> None:
         "branched_from": [r.get("branched_from") for r in records],
         "branches": {},
     }
-    for path in paths:
-        result["branches"][str(path)] = evaluate_model(load_teacher(path), split)["aggregated"]
+    for path, member in zip(paths, members, strict=True):
+        result["branches"][str(path)] = evaluate_model(member, split)["aggregated"]
     recompute_batchnorm(model, train, batch)
     result["first_bn"] = evaluate_model(model, split)["aggregated"]
-    weights = [checkpoint_weights(p) for p in paths]
 
     def soup(members: list[int]) -> dict:
         model.load_state_dict(average_weights([weights[i] for i in members]))
