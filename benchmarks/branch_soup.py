@@ -8,7 +8,7 @@ which works while they stay in one basin of the loss (linear mode connectivity, 
 2020). Here the start is a plain run's checkpoint part-way through (``train-teacher --reseed
 EPOCH SEED --branch-from CKPT``): every branch shares the run's first epochs step for step and
 then sees the scenes in its own order. Two runs of one recipe from another seed, or from the same
-seed on another CPU, ended in different basins (their soup scored test H 0.368: README), and two
+seed on another CPU, ended in different basins (their soup scored test H 0.368), and two
 seeds differ by 0.07 to 0.10 in U: the soup asks whether averaging the late part of that spread
 gives one network, one [CLS] for the students, that reads unseen names better.
 
@@ -17,7 +17,7 @@ Scored on the split, top-1 rectangles: ``branches``, each branch's last checkpoi
 (which separates that effect from the averaging); ``soup``, the mean of all branches' weights,
 statistics recomputed the same way; with ``--pairs`` also the soup of every pair. Prints JSON.
 Three branches of the shipped recipe from epoch 10 differed by 0.018 in U and their soup scored
-about their mean (test H 0.451): README.
+about their mean (test H 0.451). Both results: ``benchmarks/TEACHER-EXPERIMENTS.md``.
 """
 
 from __future__ import annotations

@@ -5,7 +5,8 @@ the four flips and half-turns of the crop, as GR-ConvNet-style pipelines rotate 
 The commands name objects and parts, never sides, so a mirrored scene names the same grasps. A
 top-to-bottom mirror also shows the table as if seen from the other side, which no camera of
 the benchmark does: it is offered as an augmentation of the 2-D detector, not as a valid view
-(it lowered the teacher's test H: README, "Tried: mirroring top to bottom as well").
+(it lowered the teacher's test H: benchmarks/TEACHER-EXPERIMENTS.md, "Tried: mirroring top to
+bottom as well").
 Colour is left alone (it tells categories apart).
 """
 

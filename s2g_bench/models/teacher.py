@@ -27,33 +27,36 @@ are scored on clean images.
 With ``two_stream`` (opt-in) a second image path reads the RGB channels alone (beside an RGB-D
 path with ``depth``, else beside the first RGB path, from its own initial weights): one fusion
 attends to both paths' bottleneck tokens (their channels side by side) and gives the one [CLS],
-which each path injects into its own decoder; each path has its own grasp head,
-trained on its own maps (``"path_maps"``), and the teacher's maps are their mean. Averaging the
-maps of a separately trained RGB and RGB-D teacher lifted test H (README); this is that pair as
-one network with one [CLS] for the students to distil (it scored below the pair: README). With
-``fusion_per_path`` (opt-in; needs ``two_stream``) each path has its own fusion over its own
-bottleneck, and the teacher's [CLS] (B, 768) is the two fusions' [CLS] side by side, each path
-injecting its own half: two readings of a name, trained as one network (an ensemble of two
-detectors that share only their batches; two RGB paths scored test H 0.499 and 0.432 with
-two seeds: README).
+which each path injects into its own decoder; each path has its own grasp head, trained on its
+own maps (``"path_maps"``), and the teacher's maps are their mean. Averaging the maps of a
+separately trained RGB and RGB-D teacher lifted test H (the experiment log); this is that pair
+as one network with one [CLS] for the students to distil (it scored below the pair: experiment
+log). With ``fusion_per_path`` (opt-in; needs ``two_stream``) each path has its own fusion over
+its own bottleneck, and the teacher's [CLS] (B, 768) is the two fusions' [CLS] side by side,
+each path injecting its own half: two readings of a name, trained as one network (an ensemble of
+two detectors that share only their batches; two RGB paths scored test H 0.499 and 0.432 with
+two seeds: experiment log).
 
 With ``sentence_query`` (opt-in) the fusion's first token, ALBEF's [CLS] query, is MiniLM's
 sentence embedding (the mean of its token features, the pooling all-MiniLM-L6-v2 was trained
 with) in place of BERT's [CLS] token, which that training never used, so that an unseen
 object's name would start the query near the seen names MiniLM finds alike (it scored worse on
-the test split: README).
+the test split: experiment log).
 
 With ``mask_similarity`` (opt-in; needs ``mask_head``) the target mask's logits are not a head
 channel but the scaled cosine between a pixel embedding of the encoder's features, which no text
 reaches, and a projection of the [CLS] (:class:`MaskSimilarity`), as LSeg scores pixels against
-a label's embedding: the words choose pixels through one dot product (README).
+a label's embedding: the words choose pixels through one dot product (the experiment log).
 
 With ``fusion_ensemble`` K > 1 (opt-in; one image path) there are K fusions, each from its own
 initial weights, and the one [CLS] (B, 384) is the mean of theirs. What a network makes of a
 name it never learnt is set largely by its initial weights (two seeds of one recipe differ by
-0.07 to 0.10 in U: README), and the mean of K readings was meant to vary less while the
+0.07 to 0.10 in U: experiment log), and the mean of K readings was meant to vary less while the
 students still distil one [CLS]. Trained only through their mean, four fusions split one code
-between them instead (members' [CLS] near orthogonal) and scored test H 0.435: README.
+between them instead (members' [CLS] near orthogonal) and scored test H 0.435: experiment log.
+
+The opt-in variants' figures are in the teacher's experiment log,
+``benchmarks/TEACHER-EXPERIMENTS.md``.
 
 Typical use::
 
@@ -400,7 +403,8 @@ def _decoding(cfg: TeacherConfig) -> tuple[nn.Module, ...]:
 class MaskSimilarity(nn.Module):
     """Target-mask logits as the scaled cosine between each pixel's embedding and the [CLS]'s
     (``mask_similarity``): the words choose pixels only through one dot product with image
-    features they never modulated (it scored worse on unseen names than the head: README).
+    features they never modulated (it scored worse on unseen names than the head: experiment
+    log).
 
     Args:
         widths: The encoder's four stage widths; the last two are embedded at 1/8.

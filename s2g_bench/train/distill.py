@@ -1,11 +1,12 @@
 """Distilling trained teachers' maps into a new teacher (``train-teacher --distill-from``).
 
 The average of two separately trained teachers' maps (RGB and RGB-D) grasped the named object
-more often than either network (README, "The RGB and RGB-D teachers together"), but it is two
-networks with two [CLS] embeddings, and the students distil one. Distillation asks one network
-to match that average on the train split as well as the ground truth, as Hinton et al. (2015)
-compress an ensemble into a single model: the average's soft target masks also say how much
-each *other* object looks like the one named, which the dataset's one-hot masks never do.
+more often than either network (benchmarks/TEACHER-EXPERIMENTS.md, "The RGB and RGB-D teachers
+together"), but it is two networks with two [CLS] embeddings, and the students distil one.
+Distillation asks one network to match that average on the train split as well as the ground
+truth, as Hinton et al. (2015) compress an ensemble into a single model: the average's soft
+target masks also say how much each *other* object looks like the one named, which the dataset's
+one-hot masks never do.
 
 :func:`ensemble_targets` computes the members' mean maps once, before training, on the clean,
 unmirrored train images; a mirrored training scene gets them mirrored

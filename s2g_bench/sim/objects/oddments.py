@@ -1,13 +1,13 @@
 """Oddments: seeded objects of no category, for training scenes only.
 
 Every object of a training scene belongs to a seen category whose name the teacher learns, so
-training never shows it an object that no known word claims, which is what an unseen
-category's object is at test time (README, "Where the missed unseen grasps go"). An oddment is
-a random assembly, from the same convex pieces, palettes and materials as the categories, of a
-body (an upright prism or cone of 4 to 16 sides, a lying bar, a squat ellipsoid or a box) and,
-half the time, a second piece (a knob on top, an arm out to one side, or a block stacked off
-centre), so no two look alike and none is a kind. The data generator names each one by a word
-that names nothing in the benchmark (:func:`s2g_bench.data.generate`'s ``oddments``).
+training never shows it an object that no known word claims, which is what an unseen category's
+object is at test time (benchmarks/TEACHER-EXPERIMENTS.md, "Where the missed unseen grasps go").
+An oddment is a random assembly, from the same convex pieces, palettes and materials as the
+categories, of a body (an upright prism or cone of 4 to 16 sides, a lying bar, a squat ellipsoid
+or a box) and, half the time, a second piece (a knob on top, an arm out to one side, or a block
+stacked off centre), so no two look alike and none is a kind. The data generator names each one
+by a word that names nothing in the benchmark (:func:`s2g_bench.data.generate`'s ``oddments``).
 
 Parts are ``body`` and ``attachment``; grasps are proposed as the categories propose theirs and
 measured by :class:`~s2g_bench.sim.objects.builder.Builder`.
