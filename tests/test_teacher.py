@@ -244,6 +244,38 @@ def test_fusion_ensemble_averages_independent_fusions_into_one_cls():
     assert all(f.image_proj.weight.grad.abs().sum() > 0 for f in (a, b, c))
 
 
+def test_deeper_fusion_adds_layers_after_every_other_weight():
+    """``fusion_layers`` N: the fusion runs N layers, the added ones created last so every
+    other weight starts as the one-layer teacher's; each added layer changes the [CLS] and
+    trains."""
+    from s2g_bench.errors import ConfigError
+
+    with pytest.raises(ConfigError, match="fusion_layers"):
+        TeacherConfig(fusion_layers=0)
+    small = {"widths": (4, 8, 8, 16), "mask_head": True}
+    torch.manual_seed(0)
+    plain = Teacher(TeacherConfig(**small)).state_dict()
+    torch.manual_seed(0)
+    model = Teacher(TeacherConfig(**small, fusion_layers=3))
+    state = model.state_dict()
+    extra = {k for k in state if k.startswith(("fusion.layers.1.", "fusion.layers.2."))}
+    assert extra and set(state) - extra == set(plain)
+    assert all(torch.equal(plain[k], state[k]) for k in plain)
+    assert len(model.fusion.layers) == 3
+    tokens, mask = model.text_tokens(["grasp the mug by its handle", "grasp the pear"])
+    rgb = _images(2)
+    model.eval()
+    with torch.no_grad():
+        cls = model(rgb, tokens, mask)["cls"]
+        last = model.fusion.layers.pop(2)  # the same network without its last layer
+        assert not torch.allclose(model(rgb, tokens, mask)["cls"], cls)
+        model.fusion.layers.append(last)
+    torch.nn.init.normal_(model.film.weight, std=0.1)  # FiLMs start at 0: make the [CLS] matter
+    model.train()
+    model(rgb, tokens, mask)["maps"].square().mean().backward()
+    assert model.fusion.layers[2].cross_attn.in_proj_weight.grad.abs().sum() > 0
+
+
 def test_mask_similarity_scores_text_free_pixels_against_the_cls():
     """``mask_similarity``: the mask logits are ``scale * cosine + bias`` between pixel
     embeddings the [CLS] never touches and the [CLS]'s projection; it needs a mask head."""

@@ -25,8 +25,13 @@ class Fusion(nn.Module):
         super().__init__()
         self.image_proj = nn.Linear(image_dim, dim)
         self.image_pos = nn.Parameter(torch.zeros(1, 256, dim))  # learned, up to 256 image tokens
+        self.dim, self.heads = dim, heads
         self.layers = nn.ModuleList(_FusionLayer(dim, heads) for _ in range(layers))
         self.norm = nn.LayerNorm(dim)
+
+    def add_layer(self) -> None:
+        """Appends a layer from fresh initial weights (after the others, before the norm)."""
+        self.layers.append(_FusionLayer(self.dim, self.heads))
 
     def forward(
         self, tokens: torch.Tensor, mask: torch.Tensor, image: torch.Tensor

@@ -91,7 +91,9 @@ class TeacherConfig:
         crop: ``(top, left, height, width)`` of the 224x224 image the network sees, pixels;
             both sides divisible by 16. Maps come out at half of it.
         fusion_heads: Attention heads of the fusion.
-        fusion_layers: Fusion layers.
+        fusion_layers: Fusion layers. The teacher's own fusion is built with one and the others
+            are appended after every other module, so the rest of the network starts from the
+            one-layer teacher's initial weights.
         use_language: False for the no-language ablation.
         height_ratio: Jaw height of a predicted rectangle as a share of its opening.
         decoder_film: Also inject the [CLS] (FiLM) after each decoder stage.
@@ -143,6 +145,8 @@ class TeacherConfig:
             )
         if self.fusion_per_path and not self.two_stream:
             raise ConfigError("fusion_per_path gives each image path a fusion: it needs two_stream")
+        if self.fusion_layers < 1:
+            raise ConfigError(f"fusion_layers must be >= 1, got {self.fusion_layers}")
         if len(self.widths) != 4 or min(self.widths) < 4:
             raise ConfigError(f"widths must be 4 stage widths >= 4, got {self.widths}")
         if self.crop[2] % 16 or self.crop[3] % 16:
@@ -185,7 +189,7 @@ class Teacher(nn.Module):
         # Creation order fixes the initial weights: kept as the single-path teacher had it.
         self.encoder = Encoder(self.in_channels, cfg.widths)
         paths = 2 if cfg.two_stream and not cfg.fusion_per_path else 1
-        self.fusion = Fusion(paths * cfg.widths[-1], TOKEN_DIM, cfg.fusion_heads, cfg.fusion_layers)
+        self.fusion = Fusion(paths * cfg.widths[-1], TOKEN_DIM, cfg.fusion_heads, 1)
         self.film, self.inject, self.decoder, self.decoder_film, self.head = _decoding(cfg)
         if cfg.two_stream:
             self.rgb_path = ImagePath(cfg, 3)
@@ -196,6 +200,8 @@ class Teacher(nn.Module):
                 Fusion(cfg.widths[-1], TOKEN_DIM, cfg.fusion_heads, cfg.fusion_layers)
                 for _ in range(cfg.fusion_ensemble - 1)
             )
+        for _ in range(cfg.fusion_layers - 1):  # last too, for the same reason
+            self.fusion.add_layer()
 
     # --- pieces -------------------------------------------------------------------------------
     @property

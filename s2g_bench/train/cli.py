@@ -30,6 +30,7 @@ def _cmd_train(args: argparse.Namespace) -> int:
         mask_similarity=args.mask_similarity,
         decode_at_half=args.decode_at_half,
         fusion_ensemble=args.fusion_ensemble,
+        fusion_layers=args.fusion_layers,
     )
     cfg = TrainConfig(
         data=str(args.data),
@@ -196,6 +197,13 @@ def add_subcommands(sub: argparse._SubParsersAction) -> None:
         default=1,
         metavar="K",
         help="K fusions from their own initial weights, the one [CLS] the mean of theirs",
+    )
+    p.add_argument(
+        "--fusion-layers",
+        type=int,
+        default=1,
+        metavar="N",
+        help="layers of the fusion (ALBEF's has 6; the shipped teacher's 1)",
     )
     p.add_argument(
         "--mask-similarity",

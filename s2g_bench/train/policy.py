@@ -96,7 +96,8 @@ def render_readme(card: dict[str, Any]) -> str:
         *([f"**Notes.** {card['notes']}", ""] if card.get("notes") else []),
         "## Model",
         f"U-shaped encoder-decoder (widths {m['widths']}), frozen all-MiniLM-L6-v2 tokens, "
-        f"ALBEF-style fusion ({m['fusion_layers']} layer, {m['fusion_heads']} heads) whose [CLS] "
+        f"ALBEF-style fusion ({m['fusion_layers']} layer{'s' if m['fusion_layers'] > 1 else ''}, "
+        f"{m['fusion_heads']} heads) whose [CLS] "
         f"is injected by FiLM into the bottleneck"
         f"{' and after each decoder stage' if m.get('decoder_film') else ''}; "
         f"{'a target-mask head gates the quality map; ' if m.get('mask_head') else ''}"
