@@ -11,6 +11,13 @@ For every sample (clean image, the true text), beside the metric's success of th
   perfect. For the no-language ablation this is the geometry of a grasp map the words never
   touched.
 
+- ``on_target_misses``: of the top-1 grasps centred on the named object that fail, how many one
+  change would turn into a success against some ground-truth rectangle: its centre moved to that
+  rectangle's (``fixed_by_centre``), its angle set to that rectangle's (``fixed_by_angle``), or
+  its opening and jaw height set to that rectangle's (``fixed_by_size``); and the median distance
+  from its centre to the nearest rectangle's centre, image pixels, beside the median jaw height
+  of those rectangles (between two equal rectangles, IoU > 0.25 allows an offset of less than 0.6
+  of the jaw height across the closing line, or 0.6 of the opening along it).
 - ``missed_to``: where the other top-1 centres land, as counts: on an object of a seen
   category, on another object of an unseen one, or off the objects (``table``). With
   ``--mark CATEGORY ...`` also ``marked``, those on an object of the marked categories, beside
@@ -91,6 +98,7 @@ def breakdown(
                 "on_marked": under != s["object"] and _category(ds, s, under) in marked,
                 "marked_share": _marked_share(ds, s, marked),
                 "oracle": grasp_success(oracle[i], gts),
+                "miss": _miss_causes(top1[i], gts) if under == s["object"] else None,
             }
         )
     splits = [r["split"] for r in rows]
@@ -100,6 +108,9 @@ def breakdown(
         entry["success"] = _rate(mine, "ok")
         entry["oracle_selection_success"] = _rate(mine, "oracle")
         landed = [r["landed"] for r in mine if not r["on"]]
+        entry["on_target_misses"] = _miss_summary(
+            [r["miss"] for r in mine if r["on"] and not r["ok"]]
+        )
         entry["missed_to"] = {k: landed.count(k) for k in ("seen", "unseen", "table")}
         if "none" in landed:  # datasets with oddments
             entry["missed_to"]["oddment"] = landed.count("none")
@@ -194,6 +205,37 @@ def _marked_share(ds: GraspDataset, sample: dict, marked: frozenset) -> tuple[in
     """(marked, all) objects of the sample's scene other than its target."""
     others = [c for k, c in enumerate(ds.scene_objects[sample["scene"]]) if k != sample["object"]]
     return sum(c in marked for c in others), len(others)
+
+
+def _miss_causes(pred: np.ndarray, gts: np.ndarray) -> dict:
+    """For a top-1 rectangle (5,) against the target's rectangles (K, 5): whether one change
+    (centre, angle, or opening and jaw height, each taken from one ground-truth rectangle) would
+    make it succeed, the distance from its centre to the nearest rectangle's (image pixels) and
+    that rectangle's jaw height."""
+    gts = np.asarray(gts, np.float64).reshape(-1, 5)
+    fixed = {"centre": [0, 1], "angle": [2], "size": [3, 4]}
+    out = {}
+    for name, cols in fixed.items():
+        out[name] = False
+        for gt in gts:
+            changed = np.asarray(pred, np.float64).copy()
+            changed[cols] = gt[cols]
+            if grasp_success(changed, gt[None]):
+                out[name] = True
+                break
+    dist = np.hypot(gts[:, 0] - pred[0], gts[:, 1] - pred[1])
+    out["distance"], out["jaw"] = float(dist.min()), float(gts[int(dist.argmin()), 4])
+    return out
+
+
+def _miss_summary(misses: list[dict]) -> dict:
+    """Counts and medians of :func:`_miss_causes` over the failed on-target grasps."""
+    out: dict = {"count": len(misses)}
+    for name in ("centre", "angle", "size"):
+        out[f"fixed_by_{name}"] = sum(m[name] for m in misses)
+    for key, label in (("distance", "median_distance_px"), ("jaw", "median_jaw_px")):
+        out[label] = float(np.median([m[key] for m in misses])) if misses else None
+    return out
 
 
 def _rate(rows: list[dict], key: str) -> float | None:
