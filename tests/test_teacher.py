@@ -205,6 +205,21 @@ def test_fusion_per_path_gives_each_path_its_own_half_of_the_cls():
     assert model.fusion.image_proj.weight.grad.abs().sum() > 0
 
 
+def _small_teacher_with_added_weights(added: str | tuple[str, ...], **options) -> Teacher:
+    """A small mask-head teacher with ``options``, built from seed 0: asserts that its weights
+    are the plain teacher's from the same seed plus some whose names start with ``added``."""
+    small = {"widths": (4, 8, 8, 16), "mask_head": True}
+    torch.manual_seed(0)
+    plain = Teacher(TeacherConfig(**small)).state_dict()
+    torch.manual_seed(0)
+    model = Teacher(TeacherConfig(**small, **options))
+    state = model.state_dict()
+    extra = {k for k in state if k.startswith(added)}
+    assert extra and set(state) - extra == set(plain)
+    assert all(torch.equal(plain[k], state[k]) for k in plain)
+    return model
+
+
 def test_fusion_ensemble_averages_independent_fusions_into_one_cls():
     """``fusion_ensemble`` K: K fusions from their own initial weights, the one [CLS] (B, 384)
     and the image-free query their means; every other weight starts as without them."""
@@ -214,15 +229,7 @@ def test_fusion_ensemble_averages_independent_fusions_into_one_cls():
         with pytest.raises(ConfigError, match="fusion_ensemble"):
             TeacherConfig(**bad)
     assert TeacherConfig.from_json({"mask_head": True}).fusion_ensemble == 1
-    small = {"widths": (4, 8, 8, 16), "mask_head": True}
-    torch.manual_seed(0)
-    plain = Teacher(TeacherConfig(**small)).state_dict()
-    torch.manual_seed(0)
-    model = Teacher(TeacherConfig(**small, fusion_ensemble=3))
-    state = model.state_dict()
-    extra = {k for k in state if k.startswith("more_fusions.")}
-    assert extra and set(state) - extra == set(plain)
-    assert all(torch.equal(plain[k], state[k]) for k in plain)
+    model = _small_teacher_with_added_weights("more_fusions.", fusion_ensemble=3)
     a, b, c = model.fusions
     assert not torch.equal(a.image_proj.weight, b.image_proj.weight)
     tokens, mask = model.text_tokens(["grasp the mug by its handle", "grasp the pear"])
@@ -252,15 +259,9 @@ def test_deeper_fusion_adds_layers_after_every_other_weight():
 
     with pytest.raises(ConfigError, match="fusion_layers"):
         TeacherConfig(fusion_layers=0)
-    small = {"widths": (4, 8, 8, 16), "mask_head": True}
-    torch.manual_seed(0)
-    plain = Teacher(TeacherConfig(**small)).state_dict()
-    torch.manual_seed(0)
-    model = Teacher(TeacherConfig(**small, fusion_layers=3))
-    state = model.state_dict()
-    extra = {k for k in state if k.startswith(("fusion.layers.1.", "fusion.layers.2."))}
-    assert extra and set(state) - extra == set(plain)
-    assert all(torch.equal(plain[k], state[k]) for k in plain)
+    model = _small_teacher_with_added_weights(
+        ("fusion.layers.1.", "fusion.layers.2."), fusion_layers=3
+    )
     assert len(model.fusion.layers) == 3
     tokens, mask = model.text_tokens(["grasp the mug by its handle", "grasp the pear"])
     rgb = _images(2)
