@@ -16,8 +16,9 @@ For every sample (clean image, the true text), beside the metric's success of th
   rectangle's (``fixed_by_centre``), its angle set to that rectangle's (``fixed_by_angle``), or
   its opening and jaw height set to that rectangle's (``fixed_by_size``); and the median distance
   from its centre to the nearest rectangle's centre, image pixels, beside the median jaw height
-  of those rectangles (between two equal rectangles, IoU > 0.25 allows an offset of less than 0.6
-  of the jaw height across the closing line, or 0.6 of the opening along it).
+  of those rectangles (between two equal rectangles, IoU > 0.25 allows an offset of under 0.6
+  jaw heights in the direction the jaw height is measured, or 0.6 openings along the closing
+  line).
 - ``missed_to``: where the other top-1 centres land, as counts: on an object of a seen
   category, on another object of an unseen one, or off the objects (``table``). With
   ``--mark CATEGORY ...`` also ``marked``, those on an object of the marked categories, beside
