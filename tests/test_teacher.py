@@ -657,3 +657,40 @@ def test_swa_run_branches_and_resumes_step_for_step(tmp_path):
         train_teacher(other, progress=False, branch_from=point)
     with pytest.raises(ConfigError, match="swa_start"):
         train_teacher(dataclasses.replace(swa, swa_start=3), progress=False)
+
+
+def test_run_starts_from_a_trained_no_language_network(tmp_path):
+    """``init_from`` starts a language run from the ablation's weights (its missing decoder
+    FiLMs at the identity), records their hash, keeps it on resume and refuses another net."""
+    import dataclasses
+
+    from s2g_bench.errors import ConfigError
+    from s2g_bench.train.teacher import init_from_trained, train_teacher
+
+    plain = _small_plain_run(tmp_path, epochs=1, batch_size=4)
+    ablation_model = dataclasses.replace(plain.model, use_language=False, decoder_film=False)
+    ablation = dataclasses.replace(plain, out=str(tmp_path / "nolang"), model=ablation_model)
+    point = train_teacher(ablation, progress=False)
+    want = _model_weights(point)
+
+    torch.manual_seed(1)
+    model = Teacher(plain.model)
+    loaded = init_from_trained(model, point)
+    own = model.state_dict()
+    assert loaded["kept"] and all(k.startswith("decoder_film.") for k in loaded["kept"])
+    assert all(not own[k].any() for k in loaded["kept"])  # the identity FiLM
+    _assert_same_weights({f"model.{k}": v for k, v in own.items() if k not in loaded["kept"]}, want)
+
+    run = dataclasses.replace(plain, out=str(tmp_path / "words"), epochs=2, init_from=str(point))
+    full = train_teacher(run, progress=False)
+    assert json.loads(full.read_text())["initialised_from"]["sha256"] == loaded["sha256"]
+    (tmp_path / "resumed").mkdir()
+    for ext in (".json", ".safetensors"):
+        name = f"ckpt-000{ext}"
+        (tmp_path / "resumed" / name).write_bytes((tmp_path / "words" / name).read_bytes())
+    resumed = train_teacher(dataclasses.replace(run, out=str(tmp_path / "resumed")), progress=False)
+    assert json.loads(resumed.read_text())["initialised_from"] == loaded
+    _assert_same_weights(_model_weights(resumed), _model_weights(full))
+    wide = dataclasses.replace(plain.model, widths=(8, 8, 8, 16))
+    with pytest.raises(ConfigError, match="another architecture"):
+        init_from_trained(Teacher(wide), point)

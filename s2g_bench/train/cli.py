@@ -58,6 +58,7 @@ def _cmd_train(args: argparse.Namespace) -> int:
         reseed_from=args.reseed[0] if args.reseed else None,
         reseed=args.reseed[1] if args.reseed else 1,
         completed_labels=args.completed_labels,
+        init_from=args.init_from,
     )
     last = train_teacher(cfg, progress=not args.quiet, branch_from=args.branch_from)
     if args.export:
@@ -78,8 +79,9 @@ def _cmd_train(args: argparse.Namespace) -> int:
             "history": record["history"],
             "command": " ".join(["s2g-bench", *sys.argv[1:]]),
         }
-        if "branched_from" in record:
-            card["branched_from"] = record["branched_from"]
+        for key in ("branched_from", "initialised_from"):
+            if key in record:
+                card[key] = record[key]
         export_teacher(model, Path(args.export), card)
         print(f"exported {args.export}")
     return 0
@@ -104,6 +106,7 @@ def _cmd_eval(args: argparse.Namespace) -> int:
         cfg.map_scale,
         depth=cfg.depth,
         completed_labels=args.completed_labels,
+        init_from=args.init_from,
     )
     result = evaluate_model(model, ds, progress=not args.quiet)
     print(json.dumps(result["aggregated"]))
@@ -275,6 +278,13 @@ def add_subcommands(sub: argparse._SubParsersAction) -> None:
         "--completed-labels",
         action="store_true",
         help="train on the rectangles completed between a part's proposals",
+    )
+    p.add_argument(
+        "--init-from",
+        default=None,
+        metavar="TEACHER",
+        help="start from this trained teacher's weights (policy name or checkpoint JSON; the "
+        "same network but for language, such as teacher-nolang) instead of the seed's",
     )
     p.add_argument("--export", default=None, help="write the final weights and card here")
     p.add_argument("--quiet", action="store_true")

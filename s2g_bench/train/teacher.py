@@ -8,6 +8,7 @@ torch's RNG state is in the checkpoint, so a resumed run repeats an uninterrupte
 
 from __future__ import annotations
 
+import hashlib
 import json
 import math
 import time
@@ -120,6 +121,12 @@ class TrainConfig:
         completed_labels: Train (and score the val split) on every object's rectangles plus
             those between neighbouring proposals of a part
             (:mod:`s2g_bench.data.label_completion`), not the annotated proposals alone.
+        init_from: A trained teacher (policy name or folder, or checkpoint JSON) whose weights
+            this run starts from in place of ``seed``'s initial ones: the same network but for
+            language, such as the no-language ablation, so that the words are learnt on a grasp
+            network trained first without them (:func:`init_from_trained`). Weights it lacks
+            (the decoder FiLMs of an ablation) keep their initial values, FiLMs the identity.
+            The optimizer and schedule start afresh. None: off.
     """
 
     data: str
@@ -149,6 +156,7 @@ class TrainConfig:
     reseed_from: int | None = None
     reseed: int = 1
     completed_labels: bool = False
+    init_from: str | None = None
 
     def epoch_seed(self, epoch: int) -> int:
         """The seed of ``epoch``'s batch order and draws: ``reseed`` from ``reseed_from`` on."""
@@ -180,6 +188,7 @@ _OLD_DEFAULTS = {
     "reseed_from": None,
     "reseed": 1,
     "completed_labels": False,
+    "init_from": None,
 }
 
 # Fields that act only from ``swa_start`` or ``reseed_from`` on: a run may branch from a
@@ -322,6 +331,45 @@ def _check_branch_point(branch_from: Path, cfg: TrainConfig) -> None:
         raise ConfigError(f"{branch_from} ends epoch {epoch}: nothing of {cfg.epochs} is left")
 
 
+def init_from_trained(model: Teacher, source: str | Path) -> dict[str, Any]:
+    """Loads a trained teacher's weights into ``model``, a network like it but for language.
+
+    Args:
+        model: The untrained network.
+        source: A policy name or folder, or a training checkpoint's JSON.
+
+    Returns:
+        What was loaded: ``source``, the sha256 of its weights' bytes (safetensors of the
+        state dict) and the names of ``model``'s weights it lacked (kept as initialised).
+
+    Raises:
+        ConfigError: the two architectures differ in more than ``use_language`` and
+            ``decoder_film``, or a shared weight has another shape.
+    """
+    from safetensors.torch import save
+
+    from s2g_bench.train.policy import load_teacher
+
+    trained = load_teacher(source)
+    language = ("use_language", "decoder_film")
+    ours = {k: v for k, v in model.cfg.to_json().items() if k not in language}
+    theirs = {k: v for k, v in trained.cfg.to_json().items() if k not in language}
+    if ours != theirs:
+        differ = sorted(k for k in ours if ours[k] != theirs.get(k))
+        raise ConfigError(
+            f"{source}: another architecture ({', '.join(differ)}); cannot start from it"
+        )
+    weights = trained.state_dict()
+    own = model.state_dict()
+    extra = sorted(set(weights) - set(own))
+    shapes = sorted(k for k in weights if k in own and weights[k].shape != own[k].shape)
+    if extra or shapes:
+        raise ConfigError(f"{source}: weights that do not fit this network: {(extra + shapes)[:5]}")
+    model.load_state_dict(weights, strict=False)
+    digest = hashlib.sha256(save({k: v.contiguous() for k, v in weights.items()})).hexdigest()
+    return {"source": str(source), "sha256": digest, "kept": sorted(set(own) - set(weights))}
+
+
 def train_teacher(
     cfg: TrainConfig, progress: bool = True, branch_from: str | Path | None = None
 ) -> Path:
@@ -375,7 +423,7 @@ def train_teacher(
     history: list[dict[str, Any]] = []
     start = 0
     average = WeightAverage()
-    branched = None
+    branched = initialised = None
     last = latest_checkpoint(out)
     if last is not None:
         # Configs first, so another architecture is named as such, not as unfitting weights.
@@ -388,6 +436,7 @@ def train_teacher(
         record = load_checkpoint(last, model, optimizer)
         start, history = record["epoch"] + 1, record["history"]
         branched = record.get("branched_from")
+        initialised = record.get("initialised_from")
         if cfg.swa_start is not None:  # the average so far (plain runs store none)
             tensors = read_checkpoint(last)[1]
             swa_state = {k[4:]: v for k, v in tensors.items() if k.startswith("swa.")}
@@ -399,6 +448,9 @@ def train_teacher(
         start, history = record["epoch"] + 1, record["history"]
         branched = {"checkpoint": str(branch_from), "epoch": record["epoch"]}
         branched["sha256"] = record["sha256"]
+        initialised = record.get("initialised_from")
+    if start == 0 and cfg.init_from is not None:
+        initialised = init_from_trained(model, cfg.init_from)
     m = cfg.model
     train, val = (
         GraspDataset(cfg.data, split, m.crop, m.map_scale, limit, m.depth, cfg.completed_labels)
@@ -525,6 +577,8 @@ def train_teacher(
         state = {"train_config": cfg.to_json(), "history": history}
         if branched is not None:
             state["branched_from"] = branched
+        if initialised is not None:
+            state["initialised_from"] = initialised
         extra = {f"swa.{k}": v for k, v in average.state_dict().items()} if hold is not None else {}
         last = save_checkpoint(out, epoch, model, optimizer, state, extra)
     if last is None:
