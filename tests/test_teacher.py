@@ -694,3 +694,26 @@ def test_run_starts_from_a_trained_no_language_network(tmp_path):
     wide = dataclasses.replace(plain.model, widths=(8, 8, 8, 16))
     with pytest.raises(ConfigError, match="another architecture"):
         init_from_trained(Teacher(wide), point)
+
+
+def test_train_and_eval_commands_run_from_the_ablation(tmp_path, capsys):
+    """``train-teacher --init-from`` on a ``--no-language`` run's checkpoint, then
+    ``eval-teacher`` of the result: the commands' own argument handling, end to end."""
+    from s2g_bench.cli import main
+
+    data = str(_tiny_data(tmp_path / "data", train=4, test=0))
+    common = ["train-teacher", "--data", data, "--epochs", "1", "--threads", "1", "--quiet"]
+    assert main([*common, "--out", str(tmp_path / "nolang"), "--no-language", "--mask-head"]) == 0
+    point = tmp_path / "nolang" / "ckpt-000.json"
+    run = tmp_path / "words"
+    assert main([*common, "--out", str(run), "--mask-head", "--init-from", str(point)]) == 0
+    record = json.loads((run / "ckpt-000.json").read_text())
+    assert record["train_config"]["init_from"] == str(point)
+    assert record["initialised_from"]["kept"]
+    capsys.readouterr()
+    policy = str(run / "ckpt-000.json")
+    assert (
+        main(["eval-teacher", "--policy", policy, "--data", data, "--split", "val", "--quiet"]) == 0
+    )
+    scores = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert scores["n_seen"] == 2 and 0 <= scores["S"] <= 1

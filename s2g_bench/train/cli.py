@@ -106,7 +106,6 @@ def _cmd_eval(args: argparse.Namespace) -> int:
         cfg.map_scale,
         depth=cfg.depth,
         completed_labels=args.completed_labels,
-        init_from=args.init_from,
     )
     result = evaluate_model(model, ds, progress=not args.quiet)
     print(json.dumps(result["aggregated"]))
