@@ -694,6 +694,8 @@ def test_run_starts_from_a_trained_no_language_network(tmp_path):
     wide = dataclasses.replace(plain.model, widths=(8, 8, 8, 16))
     with pytest.raises(ConfigError, match="another architecture"):
         init_from_trained(Teacher(wide), point)
+    with pytest.raises(ConfigError, match="lacks"):  # the language run's decoder FiLMs
+        init_from_trained(Teacher(ablation_model), full)
 
 
 def test_train_and_eval_commands_run_from_the_ablation(tmp_path, capsys):

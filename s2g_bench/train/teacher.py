@@ -344,7 +344,8 @@ def init_from_trained(model: Teacher, source: str | Path) -> dict[str, Any]:
 
     Raises:
         ConfigError: the two architectures differ in more than ``use_language`` and
-            ``decoder_film``, or a shared weight has another shape.
+            ``decoder_film``, or the trained one has weights ``model`` lacks (its decoder FiLMs
+            when ``model`` has none).
     """
     from safetensors.torch import save
 
@@ -359,12 +360,10 @@ def init_from_trained(model: Teacher, source: str | Path) -> dict[str, Any]:
         raise ConfigError(
             f"{source}: another architecture ({', '.join(differ)}); cannot start from it"
         )
-    weights = trained.state_dict()
-    own = model.state_dict()
-    extra = sorted(set(weights) - set(own))
-    shapes = sorted(k for k in weights if k in own and weights[k].shape != own[k].shape)
-    if extra or shapes:
-        raise ConfigError(f"{source}: weights that do not fit this network: {(extra + shapes)[:5]}")
+    weights, own = trained.state_dict(), model.state_dict()
+    extra = sorted(set(weights) - set(own))  # equal configs give equal shapes; only keys differ
+    if extra:
+        raise ConfigError(f"{source}: weights this network lacks: {extra[:5]}")
     model.load_state_dict(weights, strict=False)
     digest = hashlib.sha256(save({k: v.contiguous() for k, v in weights.items()})).hexdigest()
     return {"source": str(source), "sha256": digest, "kept": sorted(set(own) - set(weights))}
