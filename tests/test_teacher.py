@@ -431,6 +431,7 @@ def test_training_resumes_where_it_stopped(tmp_path, mask_head, two_stream):
             unnamed_categories=12,
             text_noise=0.5,
             completed_labels=two_stream,
+            text_weight_decay=0.2 if two_stream else None,  # two optimizer groups resume too
         )
 
     from s2g_bench.data.dataset import GraspDataset
@@ -477,6 +478,52 @@ def test_training_resumes_where_it_stopped(tmp_path, mask_head, two_stream):
     relabelled = dataclasses.replace(cfg(tmp_path / "b"), completed_labels=not two_stream)
     with pytest.raises(ConfigError, match="another config"):
         train_teacher(relabelled, progress=False)
+
+
+@pytest.mark.parametrize("fusion_per_path", [False, True])
+def test_text_weight_decay_acts_on_the_text_side_alone(fusion_per_path):
+    """--text-weight-decay puts every fusion's and FiLM's weight matrices, and nothing else, in
+    a group of their own: with no gradient, one AdamW step shrinks them by lr * decay."""
+    import dataclasses
+
+    from s2g_bench.train.teacher import TrainConfig, _optimizer, text_side_weights
+
+    torch.manual_seed(0)
+    paths = {"two_stream": True, "fusion_per_path": True} if fusion_per_path else {}
+    model = Teacher(TeacherConfig(widths=(4, 8, 8, 16), **paths))
+    text = text_side_weights(model)
+    names = {id(p): n for n, p in model.named_parameters()}
+    chosen = sorted(names[id(p)] for p in text)
+    assert len(set(map(id, text))) == len(text)
+    fusions = ("fusion.", "rgb_path.fusion.") if fusion_per_path else ("fusion.",)
+    expected = sorted(
+        n
+        for n, p in model.named_parameters()
+        if p.ndim == 2 and (n.startswith(fusions) or "film" in n)
+    )
+    assert chosen == expected
+    assert any("self_attn.in_proj_weight" in n for n in chosen)
+    assert any(n.startswith("decoder_film.") for n in chosen)
+    assert not any("image_pos" in n or n.endswith("bias") or ".n1." in n for n in chosen)
+    cfg = TrainConfig(data="-", out="-", lr=0.01, text_weight_decay=0.5)
+    assert (
+        len(_optimizer(model, dataclasses.replace(cfg, text_weight_decay=None)).param_groups) == 1
+    )
+    optimizer = _optimizer(model, cfg)
+    assert [g["weight_decay"] for g in optimizer.param_groups] == [1e-4, 0.5]
+    before = {n: p.detach().clone() for n, p in model.named_parameters()}
+    for p in model.parameters():
+        p.grad = torch.zeros_like(p)
+    optimizer.step()
+    for n, p in model.named_parameters():
+        factor = 1 - 0.01 * (0.5 if n in expected else 1e-4)
+        torch.testing.assert_close(p.detach(), before[n] * factor)
+    from s2g_bench.errors import ConfigError
+    from s2g_bench.train.teacher import train_teacher
+
+    for bad in (-0.1, float("nan")):
+        with pytest.raises(ConfigError, match="text_weight_decay"):
+            train_teacher(dataclasses.replace(cfg, text_weight_decay=bad), progress=False)
 
 
 def test_text_noise_is_shaped_like_the_token_features():

@@ -59,6 +59,7 @@ def _cmd_train(args: argparse.Namespace) -> int:
         reseed=args.reseed[1] if args.reseed else 1,
         completed_labels=args.completed_labels,
         init_from=args.init_from,
+        text_weight_decay=args.text_weight_decay,
     )
     last = train_teacher(cfg, progress=not args.quiet, branch_from=args.branch_from)
     if args.export:
@@ -220,6 +221,14 @@ def add_subcommands(sub: argparse._SubParsersAction) -> None:
         "crop's) instead of a quarter upsampled",
     )
     p.add_argument("--mask-weight", type=float, default=1.0, help="weight of the mask loss")
+    p.add_argument(
+        "--text-weight-decay",
+        type=float,
+        default=None,
+        metavar="WD",
+        help="AdamW weight decay of the fusions' and FiLMs' weight matrices alone (default: "
+        "the same 1e-4 as every other parameter)",
+    )
     p.add_argument(
         "--text-noise",
         type=float,

@@ -111,7 +111,13 @@ def render_readme(card: dict[str, Any]) -> str:
         "",
         "## Training",
         f"{t['epochs']} epochs, batch {t['batch_size']}, AdamW lr {t['lr']} (warm-up, cosine), "
-        f"weight decay {t['weight_decay']}, seed {t['seed']}, {t['threads']} CPU thread(s).",
+        f"weight decay {t['weight_decay']}"
+        + (
+            f" ({t['text_weight_decay']} on the fusions' and FiLMs' weight matrices)"
+            if t.get("text_weight_decay") is not None
+            else ""
+        )
+        + f", seed {t['seed']}, {t['threads']} CPU thread(s).",
         "",
         "```",
         card.get("command", ""),

@@ -61,6 +61,12 @@ class TrainConfig:
         batch_size: Samples a batch (whole scenes; a batch may hold a few fewer).
         lr: Peak AdamW learning rate (linear warm-up over 200 steps, cosine decay).
         weight_decay: AdamW weight decay.
+        text_weight_decay: AdamW weight decay of the text side's weight matrices alone
+            (:func:`text_side_weights`: every fusion's and every FiLM's), the rest keeping
+            ``weight_decay``. The default's 1e-4 leaves initial values in place (summed over
+            the schedule, the learning rate is about 4,000 steps' worth of the peak), so a
+            larger decay removes the part of the text side's initial weights that no gradient
+            drives. None: ``weight_decay`` for every parameter, one optimizer group.
         seed: Initialisation and batch-order seed (the order's until ``reseed_from``).
         threads: torch CPU threads.
         train_limit: Use only the first N train samples (None: all).
@@ -136,6 +142,7 @@ class TrainConfig:
     batch_size: int = 32
     lr: float = 2e-3
     weight_decay: float = 1e-4
+    text_weight_decay: float | None = None
     seed: int = 0
     threads: int = 2
     train_limit: int | None = None
@@ -189,6 +196,7 @@ _OLD_DEFAULTS = {
     "reseed": 1,
     "completed_labels": False,
     "init_from": None,
+    "text_weight_decay": None,
 }
 
 # Fields that act only from ``swa_start`` or ``reseed_from`` on: a run may branch from a
@@ -274,6 +282,30 @@ def _lr_at(step: int, total: int, peak: float, hold_from: int | None = None) -> 
     if step < warm:
         return peak * (step + 1) / warm
     return 0.5 * peak * (1 + math.cos(math.pi * (step - warm) / max(1, total - warm)))
+
+
+def text_side_weights(model: Teacher) -> list[torch.nn.Parameter]:
+    """The weight matrices that read the words: every fusion's (attention projections, MLP,
+    image projection; not its biases, norms or positions) and every FiLM linear's."""
+    modules = [*model.fusions]
+    for path in model.paths:
+        modules += [path.film, *path.decoder_film]
+    if model.cfg.mask_similarity:
+        modules.append(model.similarity.text)
+    return [p for m in modules for p in m.parameters() if p.ndim == 2]
+
+
+def _optimizer(model: Teacher, cfg: TrainConfig) -> torch.optim.AdamW:
+    """AdamW over every parameter; with ``text_weight_decay``, the text side's weight
+    matrices (:func:`text_side_weights`) in a group of their own with that decay."""
+    if cfg.text_weight_decay is None:
+        return torch.optim.AdamW(model.parameters(), lr=cfg.lr, weight_decay=cfg.weight_decay)
+    text = {id(p) for p in text_side_weights(model)}
+    groups = [
+        {"params": [p for p in model.parameters() if id(p) not in text]},
+        {"params": text_side_weights(model), "weight_decay": cfg.text_weight_decay},
+    ]
+    return torch.optim.AdamW(groups, lr=cfg.lr, weight_decay=cfg.weight_decay)
 
 
 def _distill_targets(
@@ -386,6 +418,9 @@ def train_teacher(
 
     if cfg.epochs < 1:
         raise ConfigError(f"epochs must be >= 1, got {cfg.epochs}")
+    twd = cfg.text_weight_decay
+    if twd is not None and not (math.isfinite(twd) and twd >= 0):
+        raise ConfigError(f"text_weight_decay must be a finite number >= 0, got {twd}")
     if not (math.isfinite(cfg.text_noise) and cfg.text_noise >= 0):
         raise ConfigError(f"text_noise must be a finite number >= 0, got {cfg.text_noise}")
     if not (math.isfinite(cfg.distill_weight) and cfg.distill_weight >= 0):
@@ -418,7 +453,7 @@ def train_teacher(
     out.mkdir(parents=True, exist_ok=True)
     torch.manual_seed(cfg.seed)
     model = Teacher(cfg.model)
-    optimizer = torch.optim.AdamW(model.parameters(), lr=cfg.lr, weight_decay=cfg.weight_decay)
+    optimizer = _optimizer(model, cfg)
     history: list[dict[str, Any]] = []
     start = 0
     average = WeightAverage()
