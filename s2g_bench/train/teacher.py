@@ -63,10 +63,10 @@ class TrainConfig:
         weight_decay: AdamW weight decay.
         text_weight_decay: AdamW weight decay of the text side's weight matrices alone
             (:func:`text_side_weights`: every fusion's and every FiLM's), the rest keeping
-            ``weight_decay``. The default's 1e-4 leaves initial values in place (summed over
-            the schedule, the learning rate is about 4,000 steps' worth of the peak), so a
-            larger decay removes the part of the text side's initial weights that no gradient
-            drives. None: ``weight_decay`` for every parameter, one optimizer group.
+            ``weight_decay``. An undriven weight keeps ``exp(-decay * sum(lr))`` of its
+            initial value; over 20 epochs of the default dataset the rates sum to about 7.9, so
+            1e-4 keeps it whole and 0.2 a fifth (tried: ``benchmarks/TEACHER-EXPERIMENTS.md``).
+            None: ``weight_decay`` for every parameter, one optimizer group.
         seed: Initialisation and batch-order seed (the order's until ``reseed_from``).
         threads: torch CPU threads.
         train_limit: Use only the first N train samples (None: all).
