@@ -300,10 +300,11 @@ def _optimizer(model: Teacher, cfg: TrainConfig) -> torch.optim.AdamW:
     matrices (:func:`text_side_weights`) in a group of their own with that decay."""
     if cfg.text_weight_decay is None:
         return torch.optim.AdamW(model.parameters(), lr=cfg.lr, weight_decay=cfg.weight_decay)
-    text = {id(p) for p in text_side_weights(model)}
+    text = text_side_weights(model)
+    chosen = {id(p) for p in text}
     groups = [
-        {"params": [p for p in model.parameters() if id(p) not in text]},
-        {"params": text_side_weights(model), "weight_decay": cfg.text_weight_decay},
+        {"params": [p for p in model.parameters() if id(p) not in chosen]},
+        {"params": text, "weight_decay": cfg.text_weight_decay},
     ]
     return torch.optim.AdamW(groups, lr=cfg.lr, weight_decay=cfg.weight_decay)
 
