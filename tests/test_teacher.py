@@ -766,3 +766,22 @@ def test_train_and_eval_commands_run_from_the_ablation(tmp_path, capsys):
     )
     scores = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
     assert scores["n_seen"] == 2 and 0 <= scores["S"] <= 1
+
+
+def test_widths_flag_builds_and_evaluates_a_wider_network(tmp_path, capsys):
+    """``train-teacher --widths`` sets the U-net's stage widths; the checkpoint records them and
+    ``eval-teacher`` rebuilds the same network from it."""
+    from s2g_bench.cli import main
+
+    data = str(_tiny_data(tmp_path / "data", train=4, test=0))
+    run = tmp_path / "wide"
+    args = ["train-teacher", "--data", data, "--out", str(run), "--epochs", "1", "--threads", "1"]
+    assert main([*args, "--quiet", "--mask-head", "--widths", "8", "16", "24", "48"]) == 0
+    point = run / "ckpt-000.json"
+    assert json.loads(point.read_text())["train_config"]["model"]["widths"] == [8, 16, 24, 48]
+    capsys.readouterr()
+    evaluate = ["eval-teacher", "--policy", str(point), "--data", data, "--split", "val"]
+    assert main([*evaluate, "--quiet"]) == 0
+    assert json.loads(capsys.readouterr().out.strip().splitlines()[-1])["n_seen"] == 2
+    with pytest.raises(SystemExit):  # four stages, no fewer
+        main([*args, "--out", str(tmp_path / "bad"), "--widths", "8", "16", "24"])

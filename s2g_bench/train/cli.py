@@ -31,6 +31,7 @@ def _cmd_train(args: argparse.Namespace) -> int:
         decode_at_half=args.decode_at_half,
         fusion_ensemble=args.fusion_ensemble,
         fusion_layers=args.fusion_layers,
+        widths=tuple(args.widths),
     )
     cfg = TrainConfig(
         data=str(args.data),
@@ -207,6 +208,14 @@ def add_subcommands(sub: argparse._SubParsersAction) -> None:
         default=1,
         metavar="N",
         help="layers of the fusion (ALBEF's has 6; the shipped teacher's 1)",
+    )
+    p.add_argument(
+        "--widths",
+        type=int,
+        nargs=4,
+        default=[16, 32, 64, 128],
+        metavar="C",
+        help="channels of the U-net's four encoder stages (the decoder mirrors them)",
     )
     p.add_argument(
         "--mask-similarity",
