@@ -31,7 +31,7 @@ def _cmd_train(args: argparse.Namespace) -> int:
         decode_at_half=args.decode_at_half,
         fusion_ensemble=args.fusion_ensemble,
         fusion_layers=args.fusion_layers,
-        widths=tuple(args.widths),
+        **({"widths": tuple(args.widths)} if args.widths else {}),
     )
     cfg = TrainConfig(
         data=str(args.data),
@@ -213,9 +213,10 @@ def add_subcommands(sub: argparse._SubParsersAction) -> None:
         "--widths",
         type=int,
         nargs=4,
-        default=[16, 32, 64, 128],
+        default=None,
         metavar="C",
-        help="channels of the U-net's four encoder stages (the decoder mirrors them)",
+        help="channels of the U-net's four encoder stages, the decoder mirroring them (default: "
+        "TeacherConfig's, the shipped teacher's)",
     )
     p.add_argument(
         "--mask-similarity",
