@@ -20,7 +20,7 @@ from teacher_args import top1_metrics
 
 from s2g_bench.data.augment import mirror_grasp_maps, mirror_images
 from s2g_bench.data.dataset import GraspDataset, make_loader
-from s2g_bench.models.postprocess import maps_to_image_rects
+from s2g_bench.grasp.maps import maps_to_image_rects
 from s2g_bench.paths import default_dataset_dir
 from s2g_bench.student.evaluate import sample_tokens
 from s2g_bench.student.policy import load_student

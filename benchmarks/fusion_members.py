@@ -22,7 +22,7 @@ from teacher_args import split_for, teacher_parser, top1_metrics
 
 from s2g_bench.data.dataset import make_loader
 from s2g_bench.errors import ConfigError
-from s2g_bench.models.postprocess import maps_to_image_rects
+from s2g_bench.grasp.maps import maps_to_image_rects
 from s2g_bench.train.policy import load_teacher
 
 

@@ -22,8 +22,8 @@ import numpy as np
 import torch
 from teacher_args import split_for, teacher_parser
 
-from s2g_bench.bench.metrics import angle_difference, grasp_success, seen_unseen
-from s2g_bench.sim.rectangle import opening_direction
+from s2g_bench.grasp.metrics import angle_difference, grasp_success, seen_unseen
+from s2g_bench.grasp.rectangle import opening_direction
 from s2g_bench.train.evaluate import predict_split
 from s2g_bench.train.policy import load_teacher
 

@@ -35,8 +35,8 @@ import numpy as np
 from tqdm import tqdm
 
 import s2g_bench  # noqa: F401
-from s2g_bench.bench.metrics import grasp_success
 from s2g_bench.data.label_completion import complete_labels, complete_part
+from s2g_bench.grasp.metrics import grasp_success
 from s2g_bench.policies.base import PolicyInput
 
 

@@ -29,8 +29,8 @@ from typing import Any
 import numpy as np
 import torch
 
-from s2g_bench.bench.metrics import grasp_success, seen_unseen
 from s2g_bench.data.dataset import GraspDataset
+from s2g_bench.grasp.metrics import grasp_success, seen_unseen
 from s2g_bench.train.evaluate import predict_split
 
 

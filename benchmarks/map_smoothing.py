@@ -4,7 +4,7 @@
 
 GR-ConvNet smooths its quality and angle maps with sigma 2 and its width map with sigma 1, in
 pixels of maps the size of its input; the teacher's maps are half the crop's size, and its
-decoding (:data:`~s2g_bench.data.grasp_maps.SMOOTHING`) keeps those sigmas in map pixels, twice
+decoding (:data:`~s2g_bench.grasp.maps.SMOOTHING`) keeps those sigmas in map pixels, twice
 GR-ConvNet's in image pixels. This scores each teacher's top-1 grasps of one pass over the split
 under every ``--settings`` entry, ``QUALITY,ANGLE,WIDTH`` sigmas in map pixels (0: none); the
 defaults are the decoding's own, the quality sigma alone lowered step by step, and GR-ConvNet's
@@ -20,7 +20,7 @@ import torch
 from teacher_args import split_for, teacher_parser, top1_metrics
 
 from s2g_bench.data.dataset import GraspDataset, make_loader
-from s2g_bench.models.postprocess import maps_to_image_rects
+from s2g_bench.grasp.maps import maps_to_image_rects
 from s2g_bench.train.policy import load_teacher
 
 SETTINGS = ("2,2,1", "1.5,2,1", "1,2,1", "0.5,2,1", "0,2,1", "1,1,0.5")

@@ -27,9 +27,9 @@ import numpy as np
 import torch
 from language_controls import on_object, selection_and_geometry
 
-from s2g_bench.bench.metrics import grasp_success, seen_unseen
 from s2g_bench.data.dataset import GraspDataset
-from s2g_bench.models.postprocess import maps_to_image_rects
+from s2g_bench.grasp.maps import maps_to_image_rects
+from s2g_bench.grasp.metrics import grasp_success, seen_unseen
 from s2g_bench.paths import default_dataset_dir
 from s2g_bench.sim.objects import load_categories
 from s2g_bench.train.policy import load_teacher

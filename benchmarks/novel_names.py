@@ -24,7 +24,7 @@ import torch.nn.functional as F
 from teacher_args import split_for, teacher_parser, top1_metrics
 
 from s2g_bench.data.dataset import GraspDataset, make_loader
-from s2g_bench.models.postprocess import maps_to_image_rects
+from s2g_bench.grasp.maps import maps_to_image_rects
 from s2g_bench.models.text_encoder import mean_pool, shared_text_encoder
 from s2g_bench.sim.objects.library import categories, category_info
 from s2g_bench.speech.commands import TEMPLATES

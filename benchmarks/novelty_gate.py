@@ -35,7 +35,7 @@ from novel_names import SeenNames, parse
 from teacher_args import split_for, teacher_parser, top1_metrics
 
 from s2g_bench.data.dataset import GraspDataset
-from s2g_bench.data.grasp_maps import maps_to_rects, smooth_maps
+from s2g_bench.grasp.maps import maps_to_rects, smooth_maps
 from s2g_bench.sim.objects.library import categories, category_info
 from s2g_bench.train.policy import load_teacher
 

@@ -24,7 +24,7 @@ from novel_names import parse
 from teacher_args import split_for, teacher_parser, top1_metrics
 
 from s2g_bench.data.dataset import GraspDataset, make_loader
-from s2g_bench.models.postprocess import maps_to_image_rects
+from s2g_bench.grasp.maps import maps_to_image_rects
 from s2g_bench.speech.commands import TEMPLATES
 from s2g_bench.train.policy import load_teacher
 

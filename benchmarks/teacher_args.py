@@ -6,8 +6,8 @@ import argparse
 
 import numpy as np
 
-from s2g_bench.bench.metrics import grasp_success, seen_unseen
 from s2g_bench.data.dataset import GraspDataset
+from s2g_bench.grasp.metrics import grasp_success, seen_unseen
 from s2g_bench.paths import default_dataset_dir
 
 

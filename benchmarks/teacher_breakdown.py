@@ -56,9 +56,9 @@ import torch
 from language_controls import object_under, selection_and_geometry
 from teacher_args import split_for, teacher_parser
 
-from s2g_bench.bench.metrics import grasp_success, seen_unseen
 from s2g_bench.data.dataset import GraspDataset, make_loader
-from s2g_bench.models.postprocess import maps_to_image_rects
+from s2g_bench.grasp.maps import maps_to_image_rects
+from s2g_bench.grasp.metrics import grasp_success, seen_unseen
 from s2g_bench.sim.objects.library import category_info
 from s2g_bench.sim.objects.oddments import ODDMENT
 from s2g_bench.train.policy import load_teacher

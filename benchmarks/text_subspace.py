@@ -25,7 +25,7 @@ import torch.nn.functional as F
 from teacher_args import split_for, teacher_parser, top1_metrics
 
 from s2g_bench.data.dataset import GraspDataset, make_loader
-from s2g_bench.models.postprocess import maps_to_image_rects
+from s2g_bench.grasp.maps import maps_to_image_rects
 from s2g_bench.paths import default_dataset_dir
 from s2g_bench.train.policy import load_teacher
 

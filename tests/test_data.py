@@ -5,12 +5,12 @@ import json
 import numpy as np
 import pytest
 
-from s2g_bench.bench.metrics import grasp_success
 from s2g_bench.data.dataset import GraspDataset, make_loader
 from s2g_bench.data.generate import DataConfig, generate, sized_config
-from s2g_bench.data.grasp_maps import maps_to_rects, rects_to_maps
 from s2g_bench.data.shards import write_npz
 from s2g_bench.errors import ConfigError
+from s2g_bench.grasp.maps import maps_to_rects, rects_to_maps
+from s2g_bench.grasp.metrics import grasp_success
 
 TINY = DataConfig(samples={"train": 6, "val": 2, "test": 4}, samples_per_shard=3)
 
@@ -51,7 +51,7 @@ def test_decoding_within_a_mask_picks_the_best_peak_there():
 def test_smoothing_sigmas_default_to_gr_convnets_and_zero_keeps_a_map_raw():
     """Two equal quality plateaus 4 pixels apart: smoothed with sigma 2, the peak sits between
     them, on neither; unsmoothed, on the first pixel of the maximum."""
-    from s2g_bench.data.grasp_maps import SMOOTHING, smooth_maps
+    from s2g_bench.grasp.maps import SMOOTHING, smooth_maps
 
     rng = np.random.default_rng(0)
     maps = rng.normal(size=(4, 80, 112))

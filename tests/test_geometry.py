@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from s2g_bench.errors import ConfigError
-from s2g_bench.sim import rectangle
+from s2g_bench.grasp import rectangle
 from s2g_bench.sim.camera import PinholeCamera, intrinsics_from_fovy
 from s2g_bench.sim.camera_noise import CameraNoise, resolve_camera_noise
 

@@ -2,9 +2,9 @@
 
 import numpy as np
 
-from s2g_bench.bench.metrics import angle_difference, grasp_success
 from s2g_bench.cli import main
 from s2g_bench.data.label_completion import complete_labels, complete_part, ring_centre
+from s2g_bench.grasp.metrics import angle_difference, grasp_success
 
 H = np.pi / 2  # closing across a segment along the image's u axis
 

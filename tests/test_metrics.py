@@ -3,14 +3,14 @@
 import numpy as np
 import pytest
 
-from s2g_bench.bench.metrics import (
+from s2g_bench.grasp import rectangle
+from s2g_bench.grasp.metrics import (
     angle_difference,
     grasp_success,
     harmonic_mean,
     rect_iou,
     seen_unseen,
 )
-from s2g_bench.sim import rectangle
 
 
 def _raster_iou(a: np.ndarray, b: np.ndarray, step: float = 0.05) -> float:

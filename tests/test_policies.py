@@ -5,8 +5,8 @@ import json
 import numpy as np
 import pytest
 
-from s2g_bench.bench.metrics import grasp_success
 from s2g_bench.errors import ConfigError, S2GError, UnknownObjectError
+from s2g_bench.grasp.metrics import grasp_success
 from s2g_bench.policies import (
     GraspPolicy,
     PolicyInput,

@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from s2g_bench.bench.metrics import seen_unseen
+from s2g_bench.grasp.metrics import seen_unseen
 
 METRICS = ("detection", "execution")
 

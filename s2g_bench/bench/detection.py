@@ -13,8 +13,8 @@ from typing import Any
 
 import numpy as np
 
-from s2g_bench.bench.metrics import grasp_success
 from s2g_bench.bench.runners import Unit, Worker, item_seed, ms
+from s2g_bench.grasp.metrics import grasp_success
 from s2g_bench.policies.base import PolicyInput
 
 

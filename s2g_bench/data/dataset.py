@@ -19,10 +19,10 @@ import numpy as np
 import torch
 
 from s2g_bench.data.generate import SPLITS, DataConfig, shard_names
-from s2g_bench.data.grasp_maps import rects_to_maps
 from s2g_bench.data.label_completion import complete_labels
 from s2g_bench.data.shards import read_json_array
 from s2g_bench.errors import ConfigError
+from s2g_bench.grasp.maps import rects_to_maps
 
 
 def load_data_config(root: str | Path) -> DataConfig:
@@ -46,8 +46,6 @@ class GraspDataset(torch.utils.data.Dataset):
         crop: ``(top, left, height, width)`` the maps cover, image pixels.
         map_scale: Map pixels per image pixel.
         limit: Keep only the first ``limit`` samples (None: all).
-        depth: Also load depth: each item's ``image`` is then (4, H, W) float32, RGB in
-            [0, 1] and depth in metres (what a teacher with ``depth`` reads).
         completed_labels: Add to every object's rectangles those between neighbouring
             proposals of a part (:func:`~s2g_bench.data.label_completion.complete_labels`),
             for the metric and the training maps alike; the stored shards are unchanged.
@@ -60,7 +58,6 @@ class GraspDataset(torch.utils.data.Dataset):
         crop: tuple[int, int, int, int] = (40, 0, 160, 224),
         map_scale: float = 0.5,
         limit: int | None = None,
-        depth: bool = False,
         completed_labels: bool = False,
     ) -> None:
         if split not in SPLITS:
@@ -68,7 +65,7 @@ class GraspDataset(torch.utils.data.Dataset):
         self.root, self.split = Path(root), split
         self.crop, self.map_scale = tuple(crop), map_scale
         self.config = load_data_config(root)
-        rgb, masks, depths, self.samples, self.scene_seeds = [], [], [], [], []
+        rgb, masks, self.samples, self.scene_seeds = [], [], [], []
         self.object_rects: list[list[np.ndarray]] = []  # [scene][object] -> (K, 5)
         self.object_parts: list[list[list[str]]] = []
         self.scene_objects: list[list[str]] = []
@@ -80,8 +77,6 @@ class GraspDataset(torch.utils.data.Dataset):
                 base = len(self.scene_seeds)
                 rgb.append(z["rgb"])
                 masks.append(z["mask"])
-                if depth:
-                    depths.append(z["depth_mm"])
                 self.scene_seeds += z["scene_seed"].tolist()
                 rects, rs, ro = z["rects"], z["rect_scene"], z["rect_object"]
             parts = np.asarray(meta["rect_parts"], dtype=object)
@@ -99,9 +94,6 @@ class GraspDataset(torch.utils.data.Dataset):
             self.samples = self.samples[:limit]
         self.rgb = np.concatenate(rgb) if rgb else np.zeros((0, 224, 224, 3), np.uint8)
         self.masks = np.concatenate(masks) if masks else np.zeros((0, 224, 224), np.int8)
-        self.depth_mm: np.ndarray | None = None  # (S, H, W) uint16 millimetres with ``depth``
-        if depth:
-            self.depth_mm = np.concatenate(depths) if depths else np.zeros((0, 224, 224), np.uint16)
 
     def __len__(self) -> int:
         return len(self.samples)
@@ -142,13 +134,8 @@ class GraspDataset(torch.utils.data.Dataset):
         return cv2.resize(mask.astype(np.uint8), size, interpolation=cv2.INTER_NEAREST) > 0
 
     def image(self, scene: int) -> torch.Tensor:
-        """(3, H, W) uint8 RGB of ``scene``, or with ``depth`` (4, H, W) float32: RGB in [0, 1]
-        and depth in metres."""
-        rgb = torch.from_numpy(self.rgb[scene]).permute(2, 0, 1)
-        if self.depth_mm is None:
-            return rgb
-        depth = torch.from_numpy(self.depth_mm[scene].astype(np.float32) / 1000.0)
-        return torch.cat([rgb.float() / 255.0, depth[None]])
+        """(3, H, W) uint8 RGB of ``scene``."""
+        return torch.from_numpy(self.rgb[scene]).permute(2, 0, 1)
 
     def __getitem__(self, i: int) -> dict[str, Any]:
         s = self.samples[i]

@@ -13,8 +13,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from s2g_bench.bench.metrics import angle_difference
-from s2g_bench.sim.rectangle import opening_direction, wrap_angle
+from s2g_bench.grasp.metrics import angle_difference
+from s2g_bench.grasp.rectangle import opening_direction, wrap_angle
 
 ALONG_TOL = np.radians(5.0)  # one segment's proposals share their closing angle
 LINE_TOL = 3.0  # px: how far a segment's centres may stray from one line, and a ring's

@@ -367,7 +367,7 @@ class Teacher(nn.Module):
     @torch.no_grad()
     def predict(self, images: torch.Tensor, texts: Sequence[str]) -> np.ndarray:
         """Top-1 rectangles (B, 5) ``[cx, cy, angle, width, height]`` in 224-image pixels."""
-        from s2g_bench.models.postprocess import maps_to_image_rects
+        from s2g_bench.grasp.maps import maps_to_image_rects
 
         tokens, mask = self.text_tokens(texts)
         maps = self(images, tokens, mask)["maps"]

@@ -27,7 +27,7 @@ class StudentPolicy(GraspPolicy):
 
     @torch.no_grad()
     def act(self, inp: PolicyInput) -> PolicyOutput:
-        from s2g_bench.models.postprocess import maps_to_image_rects
+        from s2g_bench.grasp.maps import maps_to_image_rects
         from s2g_bench.speech.whisper_encoder import get_encoder
 
         if inp.speech is None:

@@ -94,7 +94,7 @@ class TeacherPolicy(GraspPolicy):
 
     @torch.no_grad()
     def act(self, inp: PolicyInput) -> PolicyOutput:
-        from s2g_bench.models.postprocess import maps_to_image_rects
+        from s2g_bench.grasp.maps import maps_to_image_rects
 
         image = image_batch(self.name, inp.image)  # checked before paying for the ASR
         asr_ms, transcript = 0.0, None

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from s2g_bench.errors import InvalidActionError
-from s2g_bench.sim import rectangle
+from s2g_bench.grasp import rectangle
 from s2g_bench.sim.camera import PinholeCamera
 
 DEPTH_BELOW_SURFACE = 0.02  # metres the grasp centre sits below the seen top surface

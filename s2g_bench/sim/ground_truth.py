@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from s2g_bench.sim import rectangle
+from s2g_bench.grasp import rectangle
 from s2g_bench.sim.camera import PinholeCamera
 from s2g_bench.sim.humanoid import GRIPPER_MAX_OPENING
 from s2g_bench.sim.world import TabletopWorld

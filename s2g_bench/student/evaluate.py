@@ -13,9 +13,9 @@ import numpy as np
 import torch
 from torch.nn import functional as F
 
-from s2g_bench.bench.metrics import grasp_success, seen_unseen
 from s2g_bench.data.dataset import GraspDataset, make_loader
-from s2g_bench.models.postprocess import maps_to_image_rects
+from s2g_bench.grasp.maps import maps_to_image_rects
+from s2g_bench.grasp.metrics import grasp_success, seen_unseen
 from s2g_bench.sim.camera_noise import noisy_images
 from s2g_bench.student.model import Student, speech_tokens
 from s2g_bench.student.speech_data import sample_speech

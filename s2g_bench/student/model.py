@@ -253,7 +253,7 @@ class Student(Teacher):
     @torch.no_grad()
     def predict_speech(self, images: torch.Tensor, speech: torch.Tensor) -> np.ndarray:
         """Top-1 rectangles (B, 5) ``[cx, cy, angle, width, height]`` in 224-image pixels."""
-        from s2g_bench.models.postprocess import maps_to_image_rects
+        from s2g_bench.grasp.maps import maps_to_image_rects
 
         maps = self.forward_speech(images, speech)["maps"]
         return maps_to_image_rects(maps.cpu().numpy(), self.cfg)

@@ -13,9 +13,9 @@ from typing import Any
 import numpy as np
 import torch
 
-from s2g_bench.bench.metrics import grasp_success, seen_unseen
 from s2g_bench.data.dataset import GraspDataset, collate, make_loader
-from s2g_bench.models.postprocess import maps_to_image_rects
+from s2g_bench.grasp.maps import maps_to_image_rects
+from s2g_bench.grasp.metrics import grasp_success, seen_unseen
 from s2g_bench.models.teacher import Teacher
 
 

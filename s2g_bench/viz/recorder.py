@@ -15,7 +15,7 @@ import gymnasium as gym
 import mujoco
 import numpy as np
 
-from s2g_bench.sim import rectangle
+from s2g_bench.grasp import rectangle
 from s2g_bench.viz.scene_meshes import body_meshes
 
 

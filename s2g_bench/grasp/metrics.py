@@ -12,7 +12,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from s2g_bench.sim import rectangle
+from s2g_bench.grasp import rectangle
 
 IOU_THRESHOLD = 0.25
 ANGLE_THRESHOLD = np.deg2rad(30.0)

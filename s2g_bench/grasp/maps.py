@@ -5,17 +5,21 @@ The maps of one sample are ``quality``, ``cos 2theta``, ``sin 2theta`` and ``wid
 quality is 1, the angle maps hold the doubled rectangle angle (so a grasp turned by pi maps to
 the same values) and width holds the opening divided by half the map height, clipped to [0, 1].
 Decoding smooths the maps with Gaussians (sigma 2 for quality, cos and sin, 1 for width) and
-takes the peaks of quality, as GR-ConvNet's ``post_process_output`` and ``detect_grasps`` do.
+takes the peaks of quality, as GR-ConvNet's ``post_process_output`` and ``detect_grasps`` do;
+:func:`maps_to_image_rects` does it for a batch of a network's maps over its crop and returns
+rectangles in image pixels.
 """
 
 from __future__ import annotations
+
+from typing import Protocol
 
 import cv2
 import numpy as np
 from scipy import ndimage
 
 from s2g_bench.errors import ConfigError
-from s2g_bench.sim import rectangle
+from s2g_bench.grasp import rectangle
 
 MAP_NAMES = ("quality", "cos", "sin", "width")
 COMPACT = 1.0 / 3.0  # share of the opening the quality region covers
@@ -126,3 +130,46 @@ def maps_to_rects(
     rects = np.asarray(out, np.float32)
     rects[:, 2] = rectangle.wrap_angle(rects[:, 2])
     return rects
+
+
+class MapFrame(Protocol):
+    """Where a network's maps lie in the image, and the jaw height it predicts (plain numbers;
+    a :class:`~s2g_bench.models.teacher.TeacherConfig` is one)."""
+
+    @property
+    def crop(self) -> tuple[int, int, int, int]: ...  # (top, left, height, width), image pixels
+
+    @property
+    def map_scale(self) -> float: ...  # map pixels per image pixel
+
+    @property
+    def height_ratio(self) -> float: ...  # jaw height over opening
+
+
+def maps_to_image_rects(
+    maps: np.ndarray,
+    frame: MapFrame,
+    num: int = 1,
+    within: np.ndarray | None = None,
+    sigmas: tuple[float, float, float] = SMOOTHING,
+) -> np.ndarray:
+    """(B, 4, h, w) maps -> (B, 5) top-1 (or (B, num, 5)) rectangles in image pixels.
+
+    Args:
+        maps: Raw map predictions over the crop ``frame.crop``.
+        frame: The crop, map scale and jaw height of the network that made them.
+        num: Rectangles per sample; 1 gives (B, 5).
+        within: (B, h, w) bool, peaks only inside each sample's mask (map pixels, over the
+            crop; e.g. :meth:`~s2g_bench.data.dataset.GraspDataset.target_mask`); None: anywhere.
+        sigmas: The maps' smoothing (:func:`smooth_maps`).
+    """
+    top, left = frame.crop[0], frame.crop[1]
+    out = []
+    for b, m in enumerate(maps):
+        allowed = None if within is None else np.asarray(within[b], bool)
+        rects = maps_to_rects(m, frame.map_scale, frame.height_ratio, num, allowed, sigmas)
+        rects[:, 0] += left
+        rects[:, 1] += top
+        out.append(rects)
+    arr = np.stack(out)
+    return arr[:, 0] if num == 1 else arr
