@@ -7,10 +7,10 @@ import pytest
 
 from s2g_bench.data.dataset import GraspDataset, make_loader
 from s2g_bench.data.generate import DataConfig, generate, sized_config
-from s2g_bench.data.shards import write_npz
 from s2g_bench.errors import ConfigError
 from s2g_bench.grasp.maps import maps_to_rects, rects_to_maps
 from s2g_bench.grasp.metrics import grasp_success
+from s2g_bench.io import write_npz
 
 TINY = DataConfig(samples={"train": 6, "val": 2, "test": 4}, samples_per_shard=3)
 

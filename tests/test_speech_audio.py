@@ -6,8 +6,9 @@ import numpy as np
 import pytest
 
 from s2g_bench.errors import AudioError
+from s2g_bench.seeding import stable_seed
 from s2g_bench.speech.audio import AudioWarning, load_wav, prepare, resample, save_wav, to_int16
-from s2g_bench.speech.cache import ArrayCache, content_key, stable_seed
+from s2g_bench.speech.cache import ArrayCache, content_key
 
 RATE = 16_000
 

@@ -17,7 +17,7 @@ import numpy as np
 
 from s2g_bench.bench.suites import Condition, Suite
 from s2g_bench.policies.base import GraspPolicy, PolicyInput, PolicyOutput
-from s2g_bench.speech.cache import stable_seed
+from s2g_bench.seeding import stable_seed
 
 
 @dataclass(frozen=True)

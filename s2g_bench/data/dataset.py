@@ -20,9 +20,9 @@ import torch
 
 from s2g_bench.data.generate import SPLITS, DataConfig, shard_names
 from s2g_bench.data.label_completion import complete_labels
-from s2g_bench.data.shards import read_json_array
 from s2g_bench.errors import ConfigError
 from s2g_bench.grasp.maps import rects_to_maps
+from s2g_bench.io import read_json_array
 
 
 def load_data_config(root: str | Path) -> DataConfig:

@@ -13,7 +13,7 @@ split (the test split measures the grasp detector, not wording); each sample als
 
 Scene seeds: ``data_seed * 10**9 + split_id * 10**8 + shard * 10**4 + j`` (split ids train 0,
 val 1, test 2), so the splits never share a scene and each shard can be remade alone. A shard is
-``{split}-{index:04d}.npz``, written atomically (:mod:`s2g_bench.data.shards`); rerunning skips
+``{split}-{index:04d}.npz``, written atomically (:mod:`s2g_bench.io`); rerunning skips
 shards that exist and verify, so an interrupted run loses at most the shard in flight.
 ``manifest.json`` (counts, config, per-shard sha256) is written once every shard exists.
 """
@@ -27,8 +27,8 @@ from typing import Any
 
 import numpy as np
 
-from s2g_bench.data.shards import json_array, read_json_array, sha256, write_json, write_npz
 from s2g_bench.errors import ConfigError
+from s2g_bench.io import json_array, read_json_array, sha256, write_json, write_npz
 
 SPLITS = ("train", "val", "test")
 _SPLIT_ID = {"train": 0, "val": 1, "test": 2}

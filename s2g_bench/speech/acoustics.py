@@ -36,9 +36,9 @@ import numpy as np
 from scipy.signal import fftconvolve
 
 from s2g_bench.errors import ConfigError, UnknownObjectError
+from s2g_bench.seeding import stable_seed
 from s2g_bench.speech import noise as noise_lib
 from s2g_bench.speech.audio import SAMPLE_RATE
-from s2g_bench.speech.cache import stable_seed
 from s2g_bench.speech.rooms import RoomBank, RoomSpec
 
 PEAK = 0.9

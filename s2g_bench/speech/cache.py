@@ -39,12 +39,6 @@ def content_key(**parts: Any) -> str:
     return hashlib.sha256(payload.encode("utf-8")).hexdigest()
 
 
-def stable_seed(*parts: Any) -> int:
-    """A 63-bit integer seed derived from ``parts`` (unlike ``hash()``, equal across runs)."""
-    payload = json.dumps(parts, sort_keys=True, separators=(",", ":"))
-    return int.from_bytes(hashlib.sha256(payload.encode("utf-8")).digest()[:8], "little") >> 1
-
-
 class ArrayCache:
     """Numpy arrays on disk keyed by content hash.
 

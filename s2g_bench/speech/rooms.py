@@ -14,8 +14,9 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from s2g_bench.errors import ConfigError
+from s2g_bench.seeding import stable_seed
 from s2g_bench.speech.audio import SAMPLE_RATE
-from s2g_bench.speech.cache import ArrayCache, content_key, stable_seed
+from s2g_bench.speech.cache import ArrayCache, content_key
 
 N_OTHER = 3  # interferer / babble positions per room
 BANKS = ("eval", "train")

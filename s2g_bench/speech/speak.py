@@ -12,9 +12,9 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from s2g_bench.seeding import stable_seed
 from s2g_bench.speech import acoustics, voices
 from s2g_bench.speech.audio import SAMPLE_RATE
-from s2g_bench.speech.cache import stable_seed
 
 CONDITION_NAMES = tuple(acoustics.CONDITIONS)
 # Fixed observation size: the longest command measured (heldout sequence of the two longest

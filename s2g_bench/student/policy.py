@@ -12,8 +12,8 @@ import json
 from pathlib import Path
 from typing import Any
 
-from s2g_bench.data.shards import write_json
 from s2g_bench.errors import CheckpointError
+from s2g_bench.io import write_json
 from s2g_bench.student.model import Student, StudentConfig
 from s2g_bench.train.checkpoint import load_tensors, save_tensor_file
 from s2g_bench.train.policy import load_teacher, policy_path

@@ -13,9 +13,9 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from s2g_bench.seeding import stable_seed
 from s2g_bench.speech.acoustics import Augmenter
 from s2g_bench.speech.audio import SAMPLE_RATE, resample
-from s2g_bench.speech.cache import stable_seed
 from s2g_bench.speech.speak import speak_command
 
 

@@ -45,7 +45,7 @@ from torch.nn import functional as F
 
 from s2g_bench.data.dataset import GraspDataset, make_loader
 from s2g_bench.errors import ConfigError
-from s2g_bench.speech.cache import stable_seed
+from s2g_bench.seeding import stable_seed
 from s2g_bench.student.model import Student, StudentConfig, speech_tokens
 from s2g_bench.student.speech_data import augmented, ensure_speech, sample_speech
 from s2g_bench.student.vocabulary import VOCABULARIES, kd_speech

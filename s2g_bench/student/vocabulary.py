@@ -37,7 +37,7 @@ import numpy as np
 
 from s2g_bench.errors import ConfigError
 from s2g_bench.paths import asset_path
-from s2g_bench.speech.cache import stable_seed
+from s2g_bench.seeding import stable_seed
 from s2g_bench.speech.commands import TEMPLATES, Category, load_categories, spoken, words
 
 

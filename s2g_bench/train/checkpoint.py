@@ -19,8 +19,8 @@ import torch
 from safetensors import SafetensorError
 from safetensors.torch import load_file, save_file
 
-from s2g_bench.data.shards import sha256, write_json
 from s2g_bench.errors import CheckpointError
+from s2g_bench.io import sha256, write_json
 
 
 def _save_tensors(

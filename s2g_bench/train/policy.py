@@ -11,8 +11,8 @@ import json
 from pathlib import Path
 from typing import Any
 
-from s2g_bench.data.shards import write_json
 from s2g_bench.errors import CheckpointError
+from s2g_bench.io import write_json
 from s2g_bench.models.teacher import Teacher, TeacherConfig
 from s2g_bench.paths import policies_dir
 from s2g_bench.train.checkpoint import load_checkpoint, load_tensors, save_weights

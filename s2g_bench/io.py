@@ -1,9 +1,11 @@
-"""Deterministic, atomic ``.npz`` shards and their hashes.
+"""Files written atomically and byte-for-byte reproducibly, and their hashes.
 
+The data's shards and the checkpoints' and policy cards' JSON go through here.
 ``np.savez_compressed`` stamps each member with the current time, so two runs give different
 bytes; :func:`write_npz` writes the same members through :mod:`zipfile` with a fixed date, a
-fixed order and a fixed compression level, to a temporary file renamed into place, so a shard
-either exists whole or not at all. The result reads back with ``np.load``.
+fixed order and a fixed compression level, to a temporary file renamed into place, so a file
+either exists whole or not at all. The result reads back with ``np.load``; :func:`json_array`
+stores JSON metadata as an array member of such a file.
 """
 
 from __future__ import annotations
@@ -50,10 +52,12 @@ def json_array(obj: Any) -> np.ndarray:
 
 
 def read_json_array(arr: np.ndarray) -> Any:
+    """The JSON that :func:`json_array` stored."""
     return json.loads(bytes(np.asarray(arr, np.uint8)).decode())
 
 
 def sha256(path: Path) -> str:
+    """The SHA-256 hex digest of a file's bytes."""
     h = hashlib.sha256()
     with open(path, "rb") as f:
         for block in iter(lambda: f.read(1 << 20), b""):
