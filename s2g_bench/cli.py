@@ -69,7 +69,9 @@ def main(argv: list[str] | None = None) -> int:
     import s2g_bench  # noqa: F401  (sets MUJOCO_GL and registers the envs)
     from s2g_bench.errors import S2GError
 
+    argv = sys.argv[1:] if argv is None else list(argv)
     args = build_parser().parse_args(argv)
+    args.argv = argv  # what cards record as the command that made them
     try:
         return int(args.func(args) or 0)
     except S2GError as exc:  # the package's own errors say what is wrong: no traceback

@@ -1,6 +1,6 @@
 """Where the project's data folders live.
 
-``assets/``, ``tasks/`` and ``policies/`` sit at the repository root beside the package (the
+``assets/``, ``tasks/``, ``recipes/`` and ``policies/`` sit at the repository root beside the package (the
 project is installed editable, ``pip install -e .``); ``S2G_ROOT`` overrides the root.
 """
 
@@ -27,6 +27,11 @@ def asset_path(*parts: str) -> Path:
 
 def tasks_dir() -> Path:
     return project_root() / "tasks"
+
+
+def recipes_dir() -> Path:
+    """The shipped policies' training recipes (``recipes/<name>.toml``)."""
+    return project_root() / "recipes"
 
 
 def policies_dir() -> Path:

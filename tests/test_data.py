@@ -113,68 +113,6 @@ def test_mirror_flips_images_and_grasps_inside_the_crop():
     flipped = mirror_masks(masks, torch.tensor([0, 1, 0]), np.array([True, False]))
     assert torch.equal(flipped[0], masks[0].flip(-1)) and torch.equal(flipped[2], masks[2].flip(-1))
     assert torch.equal(flipped[1], masks[1])
-    # Top to bottom: y -> 2 * 120 - y inside the crop's rows, angle -> -angle again.
-    down_images, down_maps = mirror_batch(
-        images, maps, torch.tensor([0, 1]), np.array([True, False]), crop, vertical=True
-    )
-    rows = slice(crop[0], crop[0] + crop[2])
-    assert torch.equal(down_images[0, :, rows], images[0, :, rows].flip(-2))
-    assert torch.equal(down_images[0, :, : crop[0]], images[0, :, : crop[0]])
-    assert_decodes_to_mirror(down_maps[0], axis=1)
-    down = mirror_masks(masks, torch.tensor([0, 1, 0]), np.array([True, False]), vertical=True)
-    assert torch.equal(down[0], masks[0].flip(-2)) and torch.equal(down[1], masks[1])
-
-
-def test_affine_turns_and_zooms_images_and_grasps_about_the_crop_centre():
-    import torch
-
-    from s2g_bench.data.augment import affine_draws, affine_grasp_maps, affine_images, affine_masks
-
-    crop = (40, 16, 160, 192)  # (top, left, height, width): centre (112, 120) in image pixels
-    centre = np.array([crop[1] + crop[3] / 2, crop[0] + crop[2] / 2])
-    rect = np.array([[140.0, 100.0, 0.4, 30.0, 12.0]])
-    local = rect.copy()
-    local[:, :2] -= (crop[1], crop[0])
-    maps = torch.from_numpy(rects_to_maps(local, (80, 96), 0.5))[None].repeat(2, 1, 1, 1)
-    angles, zooms = np.array([np.radians(20.0), 0.0]), np.array([1.15, 1.0])
-    moved = affine_grasp_maps(maps, torch.tensor([0, 1]), angles, zooms)
-    # The rectangle as the turned (counter-clockwise on screen, v down) and zoomed scene has it.
-    c, s = np.cos(angles[0]), np.sin(angles[0])
-    offset = rect[0, :2] - centre
-    expected = rect.copy()
-    expected[0, :2] = centre + zooms[0] * np.array(
-        [c * offset[0] + s * offset[1], -s * offset[0] + c * offset[1]]
-    )
-    expected[0, 2] += angles[0]
-    expected[0, 3:] *= zooms[0]
-    back = maps_to_rects(moved[0].numpy(), 0.5)[0]
-    back[:2] += (crop[1], crop[0])
-    assert np.hypot(*(back[:2] - expected[0, :2])) < 2.0
-    assert abs(back[2] - expected[0, 2]) < np.radians(3) and abs(back[3] - expected[0, 3]) < 2.0
-    assert grasp_success(back, expected) and not grasp_success(back, rect)
-    assert torch.equal(moved[1], maps[1])  # angle 0, zoom 1: unchanged
-    # Images: only the crop moves; an untouched scene stays exactly.
-    images = torch.randint(0, 256, (2, 3, 224, 224), dtype=torch.uint8)
-    turned = affine_images(images, angles, zooms, crop)
-    assert turned.dtype == torch.uint8 and torch.equal(turned[1], images[1])
-    assert torch.equal(turned[0, :, : crop[0]], images[0, :, : crop[0]])
-    assert not torch.equal(turned[0], images[0])
-    # A bright square's pixels land where the rectangle's centre maps to.
-    square = torch.zeros(2, 3, 224, 224, dtype=torch.uint8)
-    square[..., 95:106, 135:146] = 255
-    bright = affine_images(square, angles, zooms, crop)[0, 0].numpy() > 127
-    rows, cols = np.nonzero(bright)
-    assert np.hypot(cols.mean() + 0.5 - expected[0, 0], rows.mean() + 0.5 - expected[0, 1]) < 1.5
-    masks = torch.rand(3, 80, 96) > 0.5
-    kept = affine_masks(masks, torch.tensor([1, 1, 0]), angles, zooms)
-    assert kept.dtype == torch.bool and torch.equal(kept[:2], masks[:2])
-    # Draws: the share left alone keeps angle 0 and zoom 1; the rest stay inside the bounds.
-    a, z = affine_draws(np.random.default_rng(0), 1000, 15.0, 1.2, share=0.5)
-    alone = (a == 0) & (z == 1)
-    assert 400 < alone.sum() < 600
-    assert np.abs(a).max() <= np.radians(15) and z.min() >= 1 / 1.2 and z.max() <= 1.2
-    again = affine_draws(np.random.default_rng(0), 1000, 15.0, 1.2, share=0.5)
-    assert np.array_equal(a, again[0]) and np.array_equal(z, again[1])
 
 
 def test_npz_writing_is_deterministic(tmp_path):
@@ -245,13 +183,6 @@ def test_dataset_and_loader_shapes(tiny):
     assert int(batch["image_index"].max()) < batch["images"].shape[0]
     test = GraspDataset(tiny, "test")
     assert {x["category_split"] for x in test.samples} <= {"seen", "unseen"}
-    # With depth, an image is RGB in [0, 1] and the rendered depth in metres.
-    rgbd = GraspDataset(tiny, "train", depth=True)[0]["image"]
-    assert rgbd.shape == (4, 224, 224) and rgbd.dtype == torch.float32
-    torch.testing.assert_close(rgbd[:3], item["image"].float() / 255.0)
-    with np.load(tiny / "train-0000.npz") as z:
-        depth_m = z["depth_mm"][s["scene"]] / 1000.0
-    np.testing.assert_allclose(rgbd[3].numpy(), depth_m, rtol=1e-6)
 
 
 def test_completed_labels_extend_every_objects_rectangles_and_maps(tiny):

@@ -26,3 +26,21 @@ def test_shipped_student_golden_outputs(name):
     out = outputs(name)
     torch.testing.assert_close(out["maps"], golden[f"{name}.maps"], atol=1e-4, rtol=1e-4)
     torch.testing.assert_close(out["cls"], golden[f"{name}.cls"], atol=1e-4, rtol=1e-4)
+
+
+@pytest.mark.parametrize("name", ["teacher", "teacher-nolang"])
+def test_shipped_teacher_golden_outputs(name):
+    from s2g_bench.train.policy import load_teacher
+
+    if not (policies_dir() / name / "model.safetensors").exists():
+        pytest.skip(f"policies/{name} is not shipped")
+    torch.set_num_threads(2)
+    model = load_teacher(name)
+    golden = load_file(str(GOLDEN / "teacher_outputs.safetensors"))
+    g = torch.Generator().manual_seed(123)  # as make_teacher_golden.py draws it
+    images = torch.randint(0, 256, (1, 3, 224, 224), generator=g, dtype=torch.uint8)
+    tokens, mask = model.text_tokens(["grasp the mug by its handle", "pick up the banana"])
+    with torch.no_grad():
+        out = model(images, tokens, mask, image_index=torch.tensor([0, 0]))
+    torch.testing.assert_close(out["maps"], golden[f"{name}.maps"], atol=1e-4, rtol=1e-4)
+    torch.testing.assert_close(out["cls"], golden[f"{name}.cls"], atol=1e-4, rtol=1e-4)

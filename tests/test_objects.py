@@ -29,7 +29,7 @@ from s2g_bench.sim.objects.builder import JAW_HEIGHT, JAW_OFFSET, PAD_HALF_WIDTH
 from s2g_bench.sim.objects.categories import GENERATORS
 
 ALL = categories()
-LIBRARY = ALL + categories("extra")  # the benchmark's categories, then the train-only ones
+LIBRARY = ALL
 SEEDS = (0, 1, 2)
 
 
@@ -70,18 +70,6 @@ def test_split_is_about_70_30_and_spread_over_groups():
         members = [i for i in load_categories() if i.group == g]
         assert any(i.split == "seen" for i in members), g
     assert len({i.group for i in load_categories() if i.split == "unseen"}) >= len(groups) - 1
-
-
-def test_extra_categories_stay_out_of_the_benchmark():
-    extra = categories("extra")
-    raw = json.loads(asset_path("objects", "extra_categories.json").read_text())
-    assert raw["version"] == 1 and [c["name"] for c in raw["categories"]] == list(extra)
-    assert len(extra) >= 10 and not set(extra) & set(ALL)
-    for name in extra:
-        info = category_info(name)
-        assert info.split == "extra" and set(info.grasp_parts) <= set(info.parts)
-        assert find_category(info.display_name) is None  # commands never parse to one
-    assert all(c.split != "extra" for c in load_categories())
 
 
 def test_unknown_names_raise():

@@ -16,10 +16,6 @@ from s2g_bench.student.model import Student, StudentConfig
 from s2g_bench.student.train import kd_lambda, kd_loss, query_loss
 
 SMALL = TeacherConfig(widths=(4, 8, 8, 16))
-# Two RGB paths, each its own fusion: the [CLS] (B, 768) is theirs side by side.
-PAIR = TeacherConfig(widths=(4, 8, 8, 16), two_stream=True, fusion_per_path=True)
-# The target mask scored as the cosine of text-free pixel embeddings and the [CLS].
-SIMILARITY = TeacherConfig(widths=(4, 8, 8, 16), mask_head=True, mask_similarity=True)
 
 
 def _images(n: int = 2, seed: int = 0) -> torch.Tensor:
@@ -86,21 +82,18 @@ def test_stem_on_subbands_equals_rgb_stem_without_hh():
     torch.testing.assert_close(sub, rgb)
 
 
-@pytest.mark.parametrize(
-    "cfg", [SMALL, PAIR, SIMILARITY], ids=["one-path", "path-pair", "mask-similarity"]
-)
-def test_rgb_student_with_identity_projector_is_the_teacher(cfg):
-    teacher = _teacher(cfg)
+def test_rgb_student_with_identity_projector_is_the_teacher():
+    teacher = _teacher()
     student = Student.from_teacher(teacher, StudentConfig(use_dwt=False)).eval()
     tokens, mask = teacher.text_tokens(["grasp the mug by its handle"])
     tokens = tokens[:, : int(mask.sum())]  # the student's tokens carry no padding
     with torch.no_grad():
         t = teacher(_images(1), tokens, torch.ones(tokens.shape[:2], dtype=torch.bool))
         s = student.forward_speech(_images(1), tokens)
-    assert s["cls"].shape == (1, cfg.cls_dim)
+    assert s["cls"].shape == (1, 384)
     torch.testing.assert_close(s["cls"], t["cls"])
     torch.testing.assert_close(s["maps"], t["maps"])
-    with torch.no_grad():  # and its query is the teacher's (both fusions' with a pair)
+    with torch.no_grad():  # and its query is the teacher's
         query = teacher.text_query(tokens, torch.ones(tokens.shape[:2], dtype=torch.bool))
     torch.testing.assert_close(student.speech_query(tokens), query)
 
@@ -153,28 +146,22 @@ def test_token_mixing_projector_starts_as_identity_and_mixes_once_trained():
         projector(torch.randn(1, 10, 384))
     with pytest.raises(ConfigError):
         StudentConfig(projector_mixing=-1)
-    old_card = {k: v for k, v in StudentConfig().to_json().items() if k != "projector_mixing"}
-    assert StudentConfig.from_json(old_card).projector_mixing == 0  # cards before the mixer
+    with pytest.raises(ConfigError, match="teacher_mode"):  # fields that left the code
+        StudentConfig.from_json({**StudentConfig().to_json(), "teacher_mode": "online"})
 
 
-@pytest.mark.parametrize("cfg", [SMALL, PAIR], ids=["one-path", "path-pair"])
-def test_only_projector_and_first_stages_train(cfg):
-    teacher = _teacher(cfg)
+def test_only_projector_and_first_stages_train():
+    teacher = _teacher()
     student = Student.from_teacher(teacher, StudentConfig(trained_stages=2))
     trained = {n for n, p in student.named_parameters() if p.requires_grad}
-    paths = ("", "rgb_path.") if cfg.two_stream else ("",)
-    firsts = tuple(f"{p}encoder.stages.{i}." for p in paths for i in (0, 1))
+    firsts = tuple(f"encoder.stages.{i}." for i in (0, 1))
     assert trained and all(n.startswith(("projector.", *firsts)) for n in trained)
     assert set(student.trained_state()) == {
         k for k in student.state_dict() if k.startswith(("projector.", *firsts))
     }
-    for path in student.paths:  # each stem converted from the teacher's own RGB one
-        assert path.encoder.stages[0][0].in_channels == 9
-    if cfg.two_stream:
-        torch.testing.assert_close(
-            student.rgb_path.encoder.stages[0][0].weight,
-            stem_from_rgb(teacher.rgb_path.encoder.stages[0][0].weight),
-        )
+    stem = student.encoder.stages[0][0]  # converted from the teacher's own RGB stem
+    assert stem.in_channels == 9
+    torch.testing.assert_close(stem.weight, stem_from_rgb(teacher.encoder.stages[0][0].weight))
     student.train()
     assert (
         not student.head.training and not student.decoder.training and not student.fusion.training
@@ -182,9 +169,8 @@ def test_only_projector_and_first_stages_train(cfg):
     assert student.encoder.stages[0].training and student.projector.training
     out = student.forward_speech(_images(1), torch.randn(2, 9, 384), torch.tensor([0, 0]))
     out["maps"].sum().backward()
-    for path in student.paths:
-        assert path.head.out.weight.grad is None
-        assert path.encoder.stages[0][0].weight.grad is not None
+    assert student.head.out.weight.grad is None
+    assert student.encoder.stages[0][0].weight.grad is not None
     with pytest.raises(ConfigError):
         student.forward_speech(_images(1), torch.randn(9, 384))
 
@@ -200,14 +186,12 @@ def test_kd_lambda_off_ramp():
 
 def test_kd_loss_is_one_minus_cosine_plus_the_weighted_query_term():
     g = torch.Generator().manual_seed(0)
-    a, b, mean = (torch.randn(5, 384, generator=g) for _ in range(3))
+    a, b = (torch.randn(5, 384, generator=g) for _ in range(2))
     kd, q = kd_loss(a, a)
     assert q is None and abs(float(kd)) < 1e-6
     assert abs(float(kd_loss(a, -a)[0]) - 2.0) < 1e-6
     expected = (1 - F.cosine_similarity(a, b, dim=-1)).mean()
     torch.testing.assert_close(kd_loss(a, b)[0], expected)
-    # Centring subtracts the same vector from both sides before the cosine.
-    torch.testing.assert_close(kd_loss(a + mean, b + mean, mean_cls=mean)[0], expected)
     kd, q = kd_loss(a, b, query=2 * b, target_query=b, query_weight=0.3)
     torch.testing.assert_close(q, torch.tensor(1.0))  # |2b - b|^2 / |b|^2
     torch.testing.assert_close(kd, expected + 0.3)
@@ -255,7 +239,7 @@ def _cfg(root, out, **kw):
     )
 
 
-def test_training_resumes_and_cached_equals_online(tiny_setup):
+def test_training_resumes_where_it_stopped(tiny_setup):
     from safetensors.torch import load_file
 
     from s2g_bench.student.train import train_student
@@ -266,61 +250,15 @@ def test_training_resumes_and_cached_equals_online(tiny_setup):
     for name in ("ckpt-000.json", "ckpt-000.safetensors"):
         shutil.copy(root / "a" / name, root / "b" / name)
     resumed = train_student(_cfg(root, root / "b"), progress=False)
-    online = train_student(_cfg(root, root / "c", teacher_mode="online"), progress=False)
-    a, b, c = (load_file(str(p.with_suffix(".safetensors"))) for p in (full, resumed, online))
+    a, b = (load_file(str(p.with_suffix(".safetensors"))) for p in (full, resumed))
     for key in a:
         if key.startswith("model."):
             torch.testing.assert_close(a[key], b[key])
-            # the same targets up to float rounding (batched differently), which Adam's
-            # normalised steps amplify a little where gradients are ~0
-            torch.testing.assert_close(a[key], c[key], atol=2e-3, rtol=1e-2)
     history = json.loads(full.read_text())["history"]
-    online_history = json.loads(online.read_text())["history"]
-    for x, y in zip(history, online_history, strict=True):
-        assert x["kd_loss"] == pytest.approx(y["kd_loss"], rel=1e-5)
+    assert len(history) == 2 and all(row["query_kd_loss"] > 0 for row in history)
     assert len(history) == 2 and 0.0 <= history[-1]["val"]["cos_mean"] <= 1.0
     with pytest.raises(ConfigError, match="another config"):
         train_student(_cfg(root, root / "a", lr=0.5), progress=False)
-
-
-def test_map_distillation_loss_weights_where_the_text_path_grasps():
-    from s2g_bench.student.train import map_distillation_loss
-
-    target = torch.zeros(1, 4, 8, 8)
-    target[0, 0, 2, 2] = 1.0
-    assert float(map_distillation_loss(target.clone(), target)) == 0.0
-    off_peak, on_peak = target.clone(), target.clone()
-    off_peak[0, 1, 6, 6] += 0.5  # an error where the text path sees nothing
-    on_peak[0, 1, 2, 2] += 0.5  # the same error at its grasp: POSITIVE_WEIGHT times dearer
-    assert float(map_distillation_loss(on_peak, target)) == pytest.approx(
-        10.0 * float(map_distillation_loss(off_peak, target))
-    )
-    pred = target.clone().requires_grad_(True)
-    map_distillation_loss(pred + 0.1, target.requires_grad_(True)).backward()
-    assert target.grad is None and pred.grad is not None
-
-
-def test_map_and_query_distillation_train_and_keep_older_configs(tiny_setup):
-    from s2g_bench.student.train import train_student
-
-    root = tiny_setup
-    assert "map_kd_weight" not in _cfg(root, root / "a").to_json()  # old runs still resume
-    assert "query_kd_weight" not in _cfg(root, root / "a", query_kd_weight=0.0).to_json()
-    cached = train_student(_cfg(root, root / "q", query_kd_weight=1.0), progress=False)
-    online = train_student(
-        _cfg(root, root / "qo", query_kd_weight=1.0, teacher_mode="online"), progress=False
-    )
-    for x, y in zip(*(json.loads(p.read_text())["history"] for p in (cached, online)), strict=True):
-        assert x["query_kd_loss"] > 0.0
-        assert x["query_kd_loss"] == pytest.approx(y["query_kd_loss"], rel=1e-4)
-    with pytest.raises(ConfigError, match="map_kd_weight"):
-        _cfg(root, root / "m", map_kd_weight=-1.0)
-    with pytest.raises(ConfigError, match="kd_center"):
-        _cfg(root, root / "m", kd_center=True, teacher_mode="online")
-    last = train_student(_cfg(root, root / "m", map_kd_weight=1.0, kd_center=True), progress=False)
-    record = json.loads(last.read_text())
-    assert record["train_config"]["map_kd_weight"] == 1.0 and record["train_config"]["kd_center"]
-    assert record["history"][0]["map_kd_loss"] > 0.0
 
 
 def test_export_load_and_refusals(tiny_setup):
@@ -381,27 +319,6 @@ def test_diagnose_writes_its_figures(tiny_setup, tmp_path):
         assert (tmp_path / name).stat().st_size > 1000
 
 
-def test_vocabulary_names_no_category_and_lists_are_prefixes(tmp_path):
-    from s2g_bench.speech.commands import load_categories, words
-    from s2g_bench.student.vocabulary import load_vocabulary, vocabulary_speech
-
-    names = load_vocabulary()
-    said = {" ".join(words(p)) for c in load_categories() for p in c.phrases}
-    assert len(names) > 200
-    for name in names:  # no category phrase, seen or unseen, as whole words
-        padded = f" {' '.join(words(name))} "
-        assert not any(f" {p} " in padded for p in said), name
-    path = tmp_path / "v.txt"
-    path.write_text("# comment\nhoney jar\nwhisk  # inline\n\n")
-    assert load_vocabulary(path) == ("whisk",)
-    path.write_text("jar\nsalt shaker\n")
-    with pytest.raises(ConfigError, match="no object name"):
-        load_vocabulary(path)
-    long, short = vocabulary_speech(20, "joe", 3), vocabulary_speech(5, "joe", 3)
-    assert long[:5] == short and long != vocabulary_speech(20, "joe", 4)
-    assert all(r["voice"] == "joe" and r["condition"] == "clean" for r in long)
-
-
 def test_speed_perturbation_changes_length_and_repeats():
     from s2g_bench.student.speech_data import augmented, speed_perturbed
 
@@ -414,27 +331,16 @@ def test_speed_perturbation_changes_length_and_repeats():
     np.testing.assert_array_equal(augmented(clip, 7, p_clean=1.0), clip)
 
 
-def test_open_vocabulary_adds_the_category_names():
-    from s2g_bench.student.vocabulary import vocabulary_names
-
-    others, everything = vocabulary_names("others"), vocabulary_names("all")
-    assert "whisk" in others and "pear" not in others and "wine glass" not in others
-    assert {"pear", "wine glass", "mug", "whisk"} <= set(everything)
-    assert set(others) < set(everything)
-    with pytest.raises(ConfigError, match="vocabulary must be"):
-        vocabulary_names("closed")
-
-
 def test_category_vocabulary_says_each_category_with_its_own_parts():
     import re
 
     from s2g_bench.speech.commands import load_categories, spoken
-    from s2g_bench.student.vocabulary import category_speech, kd_speech, vocabulary_names
+    from s2g_bench.student.vocabulary import category_speech
 
     cats = load_categories()
-    refs = kd_speech("categories", 800, "joe", 1)
+    refs = category_speech(800, "joe", 1)
     assert refs[:40] == category_speech(40, "joe", 1) and refs != category_speech(800, "joe", 2)
-    assert set(vocabulary_names("categories")) == {p.lower() for c in cats for p in c.phrases}
+    assert all(r["voice"] == "joe" and r["condition"] == "clean" for r in refs)
     of_phrase = {p.lower(): c for c in cats for p in c.phrases}
     unseen, heard_parts = 0, set()
     for r in refs:
@@ -448,23 +354,3 @@ def test_category_vocabulary_says_each_category_with_its_own_parts():
         unseen += cat.split == "unseen"
     assert 0.2 < unseen / len(refs) < 0.4  # 16 of the 54 categories
     assert {"ear cup", "lip"} <= heard_parts  # unseen categories' own parts are heard
-
-
-@pytest.mark.parametrize(
-    "name", ["speech2grasp", "speech2grasp-nodwt", "speech2grasp-75", "speech2grasp-50"]
-)
-def test_shipped_card_command_gives_the_card_config(name):
-    """The command on a student's card still trains that card's config (defaults can move)."""
-    import shlex
-
-    from s2g_bench.cli import build_parser
-    from s2g_bench.policies import read_card
-    from s2g_bench.student.cli import train_config_from_args
-
-    card = read_card(name)
-    argv = shlex.split(card["command"])
-    assert argv[:2] == ["s2g-bench", "train-student"]
-    now = train_config_from_args(build_parser().parse_args(argv[1:])).to_json()
-    recorded = dict(card["train"])
-    now.pop("data"), recorded.pop("data")  # the dataset folder is the machine's
-    assert now == recorded

@@ -15,9 +15,6 @@ def _cmd_generate(args: argparse.Namespace) -> int:
         args.train_samples,
         samples_per_shard=args.shard_size,
         seed=args.seed,
-        oddments=args.oddments,
-        oddment_samples=args.oddment_samples,
-        extra_categories=args.extra_categories,
     )
     t0 = time.time()
     manifest = generate(args.out, cfg, progress=not args.quiet)
@@ -52,24 +49,5 @@ def add_subcommands(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--shard-size", type=int, default=500, help="samples a shard")
     p.add_argument("--seed", type=int, default=0, help="data seed (0-8999)")
-    p.add_argument(
-        "--oddments",
-        type=int,
-        default=0,
-        help="objects of no category in each train scene of 2+ objects (opt-in; val and test "
-        "unchanged)",
-    )
-    p.add_argument(
-        "--oddment-samples",
-        type=float,
-        default=0.5,
-        help="share of the oddments that become samples, named by a word naming nothing",
-    )
-    p.add_argument(
-        "--extra-categories",
-        action="store_true",
-        help="train scenes also draw the train-only categories of "
-        "assets/objects/extra_categories.json (opt-in; val and test unchanged)",
-    )
     p.add_argument("--quiet", action="store_true")
     p.set_defaults(func=_cmd_generate)

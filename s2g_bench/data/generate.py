@@ -5,8 +5,7 @@ object of the scene with a visible ground-truth grasp becomes one *sample*: the 
 naming it (half of them with a part, when one is visible), every ground-truth rectangle of the
 object and a speech reference (text, voice ``joe``, seed, condition ``clean``) that the speech
 cache turns into audio later. Train and validation scenes hold seen categories only
-(``object_split="seen"``; opt-in, train scenes also hold oddments or the train-only
-``categories("extra")``); test scenes hold seen and unseen ones (``"all"``), and S and U are
+(``object_split="seen"``); test scenes hold seen and unseen ones (``"all"``), and S and U are
 taken over the target's category. Instructions use the grammar's ``train`` phrasings in every
 split (the test split measures the grasp detector, not wording); each sample also carries a
 ``heldout`` phrasing of the same target for wording-generalisation studies.
@@ -48,10 +47,6 @@ class DataConfig:
         resolution: Image side, pixels (the env renders it; the teacher downsamples).
         num_objects: Inclusive range of objects a scene holds.
         part_share: Share of instructions that name a part (when one is visible).
-        oddments: Objects of no category in each train scene of two or more objects.
-        oddment_samples: Share of those objects that become samples (named by a novel word).
-        extra_categories: Whether train scenes also draw the train-only categories
-            (``categories("extra")``); their samples' ``category_split`` is ``"extra"``.
     """
 
     samples: dict[str, int] = field(
@@ -62,9 +57,6 @@ class DataConfig:
     resolution: int = 224
     num_objects: tuple[int, int] = (1, 6)
     part_share: float = 0.5
-    oddments: int = 0
-    oddment_samples: float = 0.5
-    extra_categories: bool = False
 
     def __post_init__(self) -> None:
         if set(self.samples) != set(SPLITS) or min(self.samples.values()) < 0:
@@ -73,20 +65,10 @@ class DataConfig:
             raise ConfigError(f"samples_per_shard must be 1-9999, got {self.samples_per_shard}")
         if not 0 <= self.seed < 9000:
             raise ConfigError(f"seed must be 0-8999, got {self.seed}")
-        if not 0 <= self.oddments < self.num_objects[1]:
-            raise ConfigError(
-                f"oddments must be in [0, {self.num_objects[1] - 1}], got {self.oddments}"
-            )
-        if not 0 <= self.oddment_samples <= 1:
-            raise ConfigError(f"oddment_samples must be in [0, 1], got {self.oddment_samples}")
 
     def to_json(self) -> dict[str, Any]:
         d = asdict(self)
         d["num_objects"] = list(self.num_objects)
-        if not self.oddments:  # datasets made before oddments keep their config
-            del d["oddments"], d["oddment_samples"]
-        if not self.extra_categories:  # nor before the extra categories
-            del d["extra_categories"]
         return {"format_version": FORMAT_VERSION, **d}
 
 
@@ -119,13 +101,10 @@ class _Phraser:
     """Instructions for a (category, part) from the speech grammar's templates."""
 
     def __init__(self) -> None:
-        from s2g_bench.paths import asset_path
         from s2g_bench.speech.commands import TEMPLATES, load_categories
 
         self.templates = TEMPLATES
-        extras = load_categories(asset_path("objects", "extra_categories.json"))
-        self.categories = {c.name: c for c in (*load_categories(), *extras)}
-        self.words: list[str] | None = None  # oddments' names, read on first use
+        self.categories = {c.name: c for c in load_categories()}
 
     def __call__(self, category: str, part: str, phrasing: str, rng: np.random.Generator) -> str:
         c = self.categories[category]
@@ -135,32 +114,10 @@ class _Phraser:
         obj = c.phrases[int(rng.integers(len(c.phrases)))]
         return template.format(obj=obj, part=part.replace("_", " "))
 
-    def novel(self, phrasing: str, rng: np.random.Generator) -> str:
-        """An object command naming a word that names nothing (an oddment's)."""
-        if self.words is None:
-            self.words = oddment_words()
-        options = self.templates[phrasing]["object"]
-        template = options[int(rng.integers(len(options)))]
-        return template.format(obj=self.words[int(rng.integers(len(self.words)))])
-
-
-def oddment_words() -> list[str]:
-    """Words of MiniLM's vocabulary (:func:`~s2g_bench.models.vocabulary.novel_words`) that are
-    none of the benchmark's category names, synonyms, part names or template words, seen and
-    unseen alike: the names oddments get."""
-    from s2g_bench.models.vocabulary import benchmark_words, novel_words
-    from s2g_bench.sim.objects.library import load_categories
-    from s2g_bench.speech.commands import TEMPLATES
-
-    texts = [t for kinds in TEMPLATES.values() for ts in kinds.values() for t in ts]
-    texts += [p.replace("_", " ") for c in load_categories() for p in c.parts]
-    return novel_words(benchmark_words(texts))
-
 
 def _scene_samples(env: Any, phraser: _Phraser, cfg: DataConfig, seed: int) -> dict[str, Any]:
     """Renders one scene and makes a sample of every object with a visible grasp."""
     from s2g_bench.sim.objects import category_info
-    from s2g_bench.sim.objects.oddments import ODDMENT
 
     obs, _ = env.reset(seed=seed)
     u = env.unwrapped
@@ -169,10 +126,6 @@ def _scene_samples(env: Any, phraser: _Phraser, cfg: DataConfig, seed: int) -> d
     for index, (category, gt) in enumerate(u.all_ground_truth()):
         objects.append({"category": category, "parts": list(gt.parts), "rects": gt.rects})
         if not gt.rects.shape[0]:
-            continue
-        if category == ODDMENT:
-            if rng.random() < cfg.oddment_samples:
-                samples.append(_oddment_sample(index, phraser, rng))
             continue
         visible = [p for p in phraser.categories[category].grasp_parts if p in gt.parts]
         part = ""
@@ -204,28 +157,6 @@ def _scene_samples(env: Any, phraser: _Phraser, cfg: DataConfig, seed: int) -> d
         "mask": mask,
         "objects": objects,
         "samples": samples,
-    }
-
-
-def _oddment_sample(index: int, phraser: _Phraser, rng: np.random.Generator) -> dict[str, Any]:
-    """The sample of the scene's ``index``-th object, an oddment: a command naming a novel
-    word, every rectangle of the object its ground truth."""
-    from s2g_bench.sim.objects.oddments import ODDMENT
-
-    text = phraser.novel("train", rng)
-    return {
-        "object": index,
-        "target": ODDMENT,
-        "target_part": "",
-        "category_split": "none",
-        "instruction": text,
-        "instruction_heldout": phraser.novel("heldout", rng),
-        "speech": {
-            "text": text,
-            "voice": VOICE,
-            "seed": int(rng.integers(2**31)),
-            "condition": CONDITION,
-        },
     }
 
 
@@ -331,8 +262,6 @@ def generate(out: str | Path, cfg: DataConfig | None = None, progress: bool = Tr
                 object_split=_OBJECT_SPLIT[split],
                 num_objects=list(cfg.num_objects),
                 speech=False,  # the dataset stores a speech reference; audio is made later
-                oddments=cfg.oddments if split == "train" else 0,
-                extra_categories=cfg.extra_categories and split == "train",
             )
         arrays = make_shard(envs[split], phraser, cfg, split, index, n, bar)
         write_npz(out / f"{split}-{index:04d}.npz", arrays)

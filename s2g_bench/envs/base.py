@@ -21,7 +21,6 @@ from s2g_bench.sim.grasp_pose import grasp_from_rectangle, in_image, validate_ac
 from s2g_bench.sim.ground_truth import GroundTruth, all_grasps
 from s2g_bench.sim.layout import Layout, Region, sample_layout
 from s2g_bench.sim.objects import categories
-from s2g_bench.sim.objects.oddments import ODDMENT
 from s2g_bench.sim.world import TabletopWorld
 from s2g_bench.speech.speak import pad_to
 
@@ -49,8 +48,6 @@ class TabletopGraspEnv(gym.Env):
         self.world = TabletopWorld(cfg.width, cfg.height, cfg.settle_time)
         self.executor = GraspExecutor(self.world, cfg.hold_time, cfg.lift_threshold)
         self.categories = categories(cfg.object_split)
-        if cfg.extra_categories:
-            self.categories += categories("extra")
         w, h = cfg.width, cfg.height
         self.observation_space = spaces.Dict(
             {
@@ -108,10 +105,7 @@ class TabletopGraspEnv(gym.Env):
         ws = humanoid.WORKSPACE
         region = Region(tuple(ws.x), tuple(ws.y))
         table = Region((ws.x[0] - 0.10, ws.x[1] + 0.10), (ws.y[0] - 0.10, ws.y[1] + 0.10))
-        odd = max(0, min(cfg.oddments, count - need))  # keep the objects a task names
-        return sample_layout(
-            rng, self.categories, count, region, table, humanoid.TABLE_HEIGHT, oddments=odd
-        )
+        return sample_layout(rng, self.categories, count, region, table, humanoid.TABLE_HEIGHT)
 
     def evaluate(self, outcome: GraspOutcome) -> dict[str, Any]:
         """Success flags of one attempt, under stable names."""
@@ -201,11 +195,6 @@ class TabletopGraspEnv(gym.Env):
         """``(category, ground truth)`` of every object on the table, in layout order."""
         objects = self.world.layout.objects
         return [(o.category, gt) for o, gt in zip(objects, self._ground_truth, strict=True)]
-
-    @staticmethod
-    def _named_objects(layout: Layout) -> list:
-        """The layout's objects a command can name: all but the oddments."""
-        return [o for o in layout.objects if o.category != ODDMENT]
 
     def _category(self, body_name: str) -> str:
         return next(o.category for o in self.world.layout.objects if o.name == body_name)

@@ -29,11 +29,6 @@ class EnvConfig:
         acoustic_condition: A condition name, a list of names to draw from, or ``"all"``.
         phrasing: Instruction templates, ``"train"`` or ``"heldout"``.
         max_speech_seconds: Length the ``speech`` observation is padded to.
-        oddments: Objects of no category (:mod:`s2g_bench.sim.objects.oddments`) among a
-            scene's objects, beyond those its task names, never a target (training data).
-        extra_categories: Whether scenes also draw the train-only categories
-            (``categories("extra")``) beside the seen ones (training data; needs
-            ``object_split="seen"``).
     """
 
     width: int = 224
@@ -49,8 +44,6 @@ class EnvConfig:
     acoustic_condition: str | tuple[str, ...] = "clean"
     phrasing: str = "train"
     max_speech_seconds: float = 8.0
-    oddments: int = 0
-    extra_categories: bool = False
 
     def __post_init__(self) -> None:
         if not (16 <= self.width <= 1024 and 16 <= self.height <= 1024):
@@ -64,16 +57,6 @@ class EnvConfig:
         lo, hi = self.num_objects
         if not 1 <= lo <= hi <= 8:
             raise ConfigError(f"num_objects must satisfy 1 <= min <= max <= 8, got {lo, hi}")
-        if not 0 <= self.oddments <= hi - 1:
-            raise ConfigError(
-                f"oddments must be in [0, {hi - 1}] (a scene keeps one named object), "
-                f"got {self.oddments}"
-            )
-        if self.extra_categories and self.object_split != "seen":
-            raise ConfigError(
-                "extra_categories are train-only: they need object_split='seen', "
-                f"got {self.object_split!r}"
-            )
 
 
 def make_config(

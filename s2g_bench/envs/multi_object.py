@@ -43,7 +43,7 @@ class MultiObjectEnv(TabletopGraspEnv):
         return 3
 
     def _sample_task(self, layout: Layout, rng: np.random.Generator) -> None:
-        named = self._named_objects(layout)
+        named = list(layout.objects)
         count = int(rng.integers(2, min(3, len(named)) + 1))
         visible = [o for o in named if self._gt_of(o.name).rects.shape[0]]
         pool = visible if len(visible) >= count else named

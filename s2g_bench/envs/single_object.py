@@ -50,7 +50,7 @@ class SingleObjectEnv(TabletopGraspEnv):
         return 1
 
     def _sample_task(self, layout: Layout, rng: np.random.Generator) -> None:
-        named = self._named_objects(layout)
+        named = list(layout.objects)
         target = named[int(rng.integers(len(named)))]
         gt = self._gt_of(target.name)
         parts = sorted(set(gt.parts)) or [target.instance.grasps[0].part]

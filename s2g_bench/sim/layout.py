@@ -13,7 +13,6 @@ import numpy as np
 
 from s2g_bench.errors import ConfigError
 from s2g_bench.sim.objects import ObjectInstance, sample_instance
-from s2g_bench.sim.objects.oddments import ODDMENT, sample_oddment
 
 _GAP = 0.012  # metres kept free between neighbouring objects' boxes
 _TRIES_PER_OBJECT = 60
@@ -93,13 +92,8 @@ def sample_layout(
     table: Region,
     table_height: float,
     required: tuple[str, ...] = (),
-    oddments: int = 0,
 ) -> Layout:
     """Samples distinct categories and places one instance of each.
-
-    With ``oddments`` that many of the ``num_objects`` are objects of no category
-    (:mod:`s2g_bench.sim.objects.oddments`), drawn and placed after the categories' (none:
-    the draws are those of a layout without the argument).
 
     Args:
         rng: Source of all randomness (categories, shapes, poses).
@@ -109,7 +103,6 @@ def sample_layout(
         table: The table top; every object's box must lie inside it.
         table_height: z of the table top, metres.
         required: Categories that must be in the scene (drawn first).
-        oddments: Objects of no category among the ``num_objects``.
 
     Raises:
         ConfigError: If the categories cannot fill the scene or no layout fits.
@@ -118,19 +111,14 @@ def sample_layout(
         raise ConfigError(
             f"num_objects={num_objects} must be between 1 and the {len(categories)} categories"
         )
-    if not 0 <= oddments <= num_objects - max(1, len(required)):
-        raise ConfigError(
-            f"oddments={oddments} must leave at least one category among {num_objects} objects"
-        )
     for attempt in range(20):
         rest = [c for c in categories if c not in required]
-        drawn = rng.choice(rest, num_objects - len(required) - oddments, replace=False)
-        chosen = list(required) + list(drawn) + [ODDMENT] * oddments
+        drawn = rng.choice(rest, num_objects - len(required), replace=False)
+        chosen = list(required) + list(drawn)
         placed: list[PlacedObject] = []
         boxes: list[np.ndarray] = []
         for i, category in enumerate(chosen):
-            odd = category == ODDMENT
-            instance = sample_oddment(rng) if odd else sample_instance(str(category), rng)
+            instance = sample_instance(str(category), rng)
             lo, hi = footprint_box(instance)
             for _ in range(_TRIES_PER_OBJECT):
                 xy = np.array([rng.uniform(*region.x), rng.uniform(*region.y)])

@@ -4,86 +4,50 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
 from dataclasses import replace
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
     from s2g_bench.student.train import StudentTrainConfig
+    from s2g_bench.train.recipe import Recipe
 
 
-def train_config_from_args(args: argparse.Namespace) -> StudentTrainConfig:
-    """The run's config from ``train-student``'s parsed arguments (each shipped card's command
-    is tested to give that card's config)."""
-    from s2g_bench.student.model import StudentConfig
+def train_config_from_args(args: argparse.Namespace) -> tuple[Recipe, StudentTrainConfig]:
+    """The recipe and run config of ``train-student``'s parsed arguments."""
     from s2g_bench.student.train import StudentTrainConfig
+    from s2g_bench.train.cli import recipe_from_args
 
-    model_cfg = StudentConfig(
-        use_dwt=not args.no_dwt,
-        shrink_threshold=args.shrink_threshold,
-        shrink_ll_levels=args.shrink_ll_levels,
-        k_utter=args.k_utter,
-        projector_mixing=args.projector_mixing,
+    extra = tuple(
+        f"{name}={json.dumps(value)}"
+        for name, value in (("teacher", args.teacher), ("speech_samples", args.speech_samples))
+        if value is not None
     )
-    return StudentTrainConfig(
-        data=str(args.data),
-        out=str(args.out),
-        teacher=args.teacher,
-        model=model_cfg,
-        speech_samples=args.speech_samples,
-        epochs=args.epochs,
-        batch_size=args.batch_size,
-        lr=args.lr,
-        stage_lr_scale=args.stage_lr_scale,
-        kd_weight=args.kd_weight,
-        kd_hold=args.kd_hold,
-        map_kd_weight=args.map_kd_weight,
-        query_kd_weight=args.query_kd_weight,
-        kd_center=args.kd_center,
-        teacher_mode=args.teacher_mode,
-        speed_perturb=args.speed_perturb,
-        vocabulary_share=args.vocabulary_share,
-        vocabulary=args.vocabulary,
-        seed=args.seed,
-        threads=args.threads,
-    )
+    recipe = recipe_from_args(args, "student", extra)
+    config = {**recipe.config, "data": str(args.data), "out": str(args.out)}
+    return recipe, StudentTrainConfig.from_json(config)
 
 
 def _cmd_train(args: argparse.Namespace) -> int:
-    from s2g_bench.data.dataset import load_data_config
     from s2g_bench.student.model import Student
     from s2g_bench.student.policy import export_student
     from s2g_bench.student.train import train_student
     from s2g_bench.train.checkpoint import load_checkpoint
+    from s2g_bench.train.cli import run_card
     from s2g_bench.train.policy import load_teacher
 
-    cfg = train_config_from_args(args)
-    model_cfg = cfg.model
+    recipe, cfg = train_config_from_args(args)
     last = train_student(cfg, progress=not args.quiet)
     if args.export:
-        student = Student.from_teacher(load_teacher(args.teacher), model_cfg)
+        student = Student.from_teacher(load_teacher(cfg.teacher), cfg.model)
         record = load_checkpoint(last, student)
         card = {
-            "name": Path(args.export).name,
-            "description": (
-                "Speech2Grasp: the teacher hearing Whisper tiny.en tokens through a trained "
-                + ("token-mixing " if model_cfg.projector_mixing else "")
-                + "MLP projector, "
-                + (
-                    "its image branch fed the DWT subbands LL, LH, HL."
-                    if model_cfg.use_dwt
-                    else "its image branch fed RGB (the no-DWT ablation)."
-                )
-            ),
-            "data": load_data_config(args.data).to_json(),
-            "train": cfg.to_json(),
+            **run_card(recipe, args, cfg.to_json()),
             "speech_samples": cfg.speech_samples,
             "vocabulary_samples": cfg.vocabulary_samples,
             "history": record["history"],
-            "command": " ".join(["s2g-bench", *(a for a in sys.argv[1:] if a != "--quiet")]),
         }
-        export_student(student, Path(args.export), args.teacher, card)
+        export_student(student, Path(args.export), cfg.teacher, card)
         print(f"exported {args.export}")
     return 0
 
@@ -161,63 +125,18 @@ def _cmd_diagnose(args: argparse.Namespace) -> int:
 def add_subcommands(sub: argparse._SubParsersAction) -> None:
     """Adds ``train-student``, ``eval-student`` and ``diagnose`` to the parser."""
     from s2g_bench.paths import cache_dir, default_dataset_dir
+    from s2g_bench.train.cli import add_recipe_arguments
 
     default_data = str(default_dataset_dir())
-    p = sub.add_parser("train-student", help="train the Speech2Grasp student from the teacher")
-    p.add_argument("--data", default=default_data, help="dataset folder (from generate)")
-    p.add_argument("--out", default=str(cache_dir() / "runs" / "speech2grasp"), help="run folder")
-    p.add_argument("--teacher", default="teacher", help="teacher policy name or folder")
-    p.add_argument("--speech-samples", type=int, default=4000, help="first N train samples")
-    p.add_argument("--epochs", type=int, default=6)
-    p.add_argument("--batch-size", type=int, default=32)
-    p.add_argument("--lr", type=float, default=1e-3, help="projector's peak learning rate")
-    p.add_argument("--stage-lr-scale", type=float, default=0.1, help="first stages' lr share")
-    p.add_argument("--kd-weight", type=float, default=10.0, help="lambda_KD before the off-ramp")
-    p.add_argument("--kd-hold", type=float, default=0.5, help="share of steps before the ramp")
-    p.add_argument(
-        "--query-kd-weight",
-        type=float,
-        default=0.3,
-        help="weight of the KD on the fusion's image-free [CLS] query (0: off, the paper's KD)",
+    p = sub.add_parser(
+        "train-student",
+        help="train a Speech2Grasp student from the teacher, from a recipe",
+        description="Trains a student from a recipe (recipes/*.toml; the default trains the "
+        "shipped speech2grasp). Rerun with the same --out to resume.",
     )
-    p.add_argument(
-        "--kd-center",
-        action="store_true",
-        help="L_KD's cosine on [CLS] minus the train samples' mean teacher [CLS]",
-    )
-    p.add_argument(
-        "--map-kd-weight",
-        type=float,
-        default=0.0,
-        help="weight of the maps' pull to the student decoder's maps from the teacher's [CLS]",
-    )
-    p.add_argument("--teacher-mode", default="cached", choices=["online", "cached"])
-    p.add_argument("--speed-perturb", type=float, default=0.1, help="clip speed in 1 +- s")
-    p.add_argument(
-        "--vocabulary-share", type=float, default=1.0, help="KD-only commands per speech sample"
-    )
-    p.add_argument(
-        "--vocabulary",
-        default="categories",
-        choices=["all", "others", "categories"],
-        help="names they may say",
-    )
-    p.add_argument("--no-dwt", action="store_true", help="the no-DWT ablation (RGB input)")
-    p.add_argument(
-        "--shrink-threshold", type=float, default=3.0, help="DWT soft threshold / HH sigma (0: off)"
-    )
-    p.add_argument("--shrink-ll-levels", type=int, default=2, help="Haar levels denoising LL")
-    p.add_argument("--k-utter", type=int, default=8, help="[UTTER] tokens after [SUMMARY]")
-    p.add_argument(
-        "--projector-mixing",
-        type=int,
-        default=2,
-        help="self-attention blocks before the MLP (0: the paper's per-token MLP)",
-    )
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--threads", type=int, default=2)
-    p.add_argument("--export", default=None, help="write the trained part and card here")
-    p.add_argument("--quiet", action="store_true")
+    add_recipe_arguments(p, "speech2grasp", str(cache_dir() / "runs" / "speech2grasp"))
+    p.add_argument("--teacher", default=None, help="teacher policy name or folder (recipe's)")
+    p.add_argument("--speech-samples", type=int, default=None, help="first N train samples")
     p.set_defaults(func=_cmd_train)
 
     p = sub.add_parser("eval-student", help="S / U / H and [CLS] cosine of a student")

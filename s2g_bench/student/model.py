@@ -29,6 +29,7 @@ import numpy as np
 import torch
 from torch import nn
 
+from s2g_bench.configs import config_from_dict
 from s2g_bench.errors import ConfigError
 from s2g_bench.models.fusion import TOKEN_DIM
 from s2g_bench.models.teacher import Teacher, TeacherConfig
@@ -74,8 +75,12 @@ class StudentConfig:
 
     @classmethod
     def from_json(cls, d: dict) -> StudentConfig:
-        """A card's config; cards written before ``projector_mixing`` existed had none."""
-        return cls(**{"projector_mixing": 0, **d})
+        """A card's, checkpoint's or recipe's config.
+
+        Raises:
+            ConfigError: a field the student does not have.
+        """
+        return config_from_dict(cls, d, "student model config")
 
 
 class TokenMixer(nn.Module):
@@ -132,16 +137,13 @@ class Student(Teacher):
     """See the module docstring. Build it with :meth:`from_teacher` (or load a shipped one)."""
 
     def __init__(self, teacher_cfg: TeacherConfig, cfg: StudentConfig | None = None) -> None:
-        if teacher_cfg.depth:
-            raise ConfigError("students of an RGB-D teacher (depth=True) are not supported")
         super().__init__(teacher_cfg)
         self.student_cfg = cfg = cfg or StudentConfig()
         if cfg.use_dwt:
-            for path in self.paths:  # every path reads RGB (depth is refused above)
-                stem = path.encoder.stages[0][0]
-                path.encoder.stages[0][0] = nn.Conv2d(
-                    3 * len(KEPT), stem.out_channels, 3, 1, 1, bias=False
-                )
+            stem = self.encoder.stages[0][0]
+            self.encoder.stages[0][0] = nn.Conv2d(
+                3 * len(KEPT), stem.out_channels, 3, 1, 1, bias=False
+            )
         self.projector = Projector(
             TOKEN_DIM, cfg.projector_hidden, cfg.projector_mixing, cfg.k_utter + 1
         )
@@ -158,31 +160,23 @@ class Student(Teacher):
         student = cls(teacher.cfg, cfg)
         state = {k: v.clone() for k, v in teacher.state_dict().items()}
         if cfg.use_dwt:
-            for prefix in student.path_prefixes:
-                stem_key = f"{prefix}encoder.stages.0.0.weight"
-                state[stem_key] = stem_from_rgb(state[stem_key])
+            stem_key = "encoder.stages.0.0.weight"
+            state[stem_key] = stem_from_rgb(state[stem_key])
         missing, unexpected = student.load_state_dict(state, strict=False)
         if unexpected or any(not k.startswith("projector.") for k in missing):
             raise ConfigError(f"teacher weights do not fit the student: {missing} {unexpected}")
         return student
 
     # --- what is trained --------------------------------------------------------------------
-    @property
-    def path_prefixes(self) -> list[str]:
-        """State-dict prefixes of the image paths (the second, RGB one of a two-stream teacher)."""
-        return ["", "rgb_path."] if self.cfg.two_stream else [""]
-
     def trained_modules(self) -> list[nn.Module]:
-        """The projector and each image path's first ``trained_stages`` encoder stages."""
+        """The projector and the first ``trained_stages`` encoder stages."""
         n = self.student_cfg.trained_stages
-        return [self.projector, *(s for p in self.paths for s in p.encoder.stages[:n])]
+        return [self.projector, *self.encoder.stages[:n]]
 
     def trained_state(self) -> dict[str, torch.Tensor]:
         """Weights and buffers of :meth:`trained_modules` (what a shipped student stores)."""
         prefixes = ("projector.",) + tuple(
-            f"{path}encoder.stages.{i}."
-            for path in self.path_prefixes
-            for i in range(self.student_cfg.trained_stages)
+            f"encoder.stages.{i}." for i in range(self.student_cfg.trained_stages)
         )
         return {k: v for k, v in self.state_dict().items() if k.startswith(prefixes)}
 

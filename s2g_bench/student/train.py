@@ -11,20 +11,11 @@ categories' without an unseen object's image or grasp.
 lambda_KD follows an off-ramp: ``kd_weight`` for the first ``kd_hold`` of the steps, then a
 linear fall to 0 at the last step, so alignment leads and the grasp loss finishes.
 
-``map_kd_weight`` > 0 adds a term the paper does not have: the student's maps from its speech
-[CLS] are pulled towards those its own decoder makes from the teacher's [CLS] on the same image
-(:func:`map_distillation_loss`). Cosine KD weighs every direction of the [CLS] alike, while the
-decoder's top-1 peak moves with a few of them; the map term weighs the [CLS] error by what it
-does to the grasp.
-
-``query_kd_weight`` > 0 adds the fusion's image-free [CLS] query to L_KD (0.3 by default, as
-the shipped ``speech2grasp``; 0 is the paper's loss, as the ablation students of the previous
-recipe), and ``kd_center`` takes L_KD's cosine on centred [CLS]; neither is the paper's, and no
-shipped student uses ``kd_center`` or the map term (results in the README).
-
-Two teacher modes give the same targets (the teacher is frozen and sees clean images):
-``online`` runs the teacher's encoder and fusion on every batch; ``cached`` computes every
-training sample's [CLS] once, before the first epoch, and keeps only that (N, 384) table.
+``query_kd_weight`` > 0 adds the fusion's image-free [CLS] query to L_KD (0.3 in the shipped
+recipes; 0 is the paper's loss). The teacher is frozen and sees clean images, so every training
+sample's [CLS] (and query) is computed once, before the first epoch, and only those (N, 384)
+tables are kept. The shipped students' configs are data: ``recipes/speech2grasp*.toml``; what
+else was tried is in ``docs/experiments/students.md``.
 
 Like the teacher's run, ``train_student`` resumes from the newest checkpoint in ``cfg.out``
 (same config required) and repeats an uninterrupted run's batches and augmentations.
@@ -43,21 +34,20 @@ import numpy as np
 import torch
 from torch.nn import functional as F
 
+from s2g_bench.configs import config_from_dict
 from s2g_bench.data.dataset import GraspDataset, make_loader
 from s2g_bench.errors import ConfigError
 from s2g_bench.seeding import stable_seed
 from s2g_bench.student.model import Student, StudentConfig, speech_tokens
 from s2g_bench.student.speech_data import augmented, ensure_speech, sample_speech
-from s2g_bench.student.vocabulary import VOCABULARIES, kd_speech
+from s2g_bench.student.vocabulary import category_speech
 from s2g_bench.train.checkpoint import (
     latest_checkpoint,
     load_checkpoint,
     machine_record,
     save_checkpoint,
 )
-from s2g_bench.train.teacher import POSITIVE_WEIGHT, _lr_at, map_loss
-
-TEACHER_MODES = ("online", "cached")
+from s2g_bench.train.teacher import lr_at, map_loss
 
 
 @dataclass(frozen=True)
@@ -81,21 +71,11 @@ class StudentTrainConfig:
         query_kd_weight: Weight, inside the KD term, of the fusion's image-free [CLS] query
             (:meth:`~s2g_bench.models.fusion.Fusion.query`): the squared error of the
             student's against the teacher's text's, relative to the latter's squared norm
-            (0: the paper's KD on the fused [CLS] alone; see the module docstring). Written to
-            the run's config only when > 0, so runs from before the term still resume with 0.
-        kd_center: Take L_KD's cosine after subtracting the mean teacher [CLS] of the train
-            samples from both sides, so the part every command shares (another object's command
-            still scores cosine 0.87 in ``diagnose``) does not dominate it; needs the cached
-            mode.
-        map_kd_weight: Weight of the map distillation term (0: the paper's loss): the squared
-            error between the student's maps from its speech [CLS] and those its own decoder
-            makes from the teacher's [CLS] (see :func:`map_distillation_loss`).
-        teacher_mode: ``"online"`` or ``"cached"``.
+            (0: the paper's KD on the fused [CLS] alone; see the module docstring).
         p_clean: Probability that a training clip stays clean.
         speed_perturb: Training clips play at a speed drawn in [1 - s, 1 + s] (0: off).
-        vocabulary_share: KD-only vocabulary commands per speech sample (0 to 1).
-        vocabulary: Which names they say: "all", "others" (no category's name) or
-            "categories" (the categories' alone); see :mod:`~s2g_bench.student.vocabulary`.
+        vocabulary_share: KD-only commands over the categories' names per speech sample (0 to
+            1); see :mod:`~s2g_bench.student.vocabulary`.
         seed: Initialisation, batch-order and augmentation seed.
         threads: torch CPU threads.
         val_limit: Val samples scored after each epoch (clean speech).
@@ -114,52 +94,44 @@ class StudentTrainConfig:
     kd_weight: float = 10.0
     kd_hold: float = 0.5
     query_kd_weight: float = 0.3
-    kd_center: bool = False
-    map_kd_weight: float = 0.0
-    teacher_mode: str = "cached"
     p_clean: float = 0.2
     speed_perturb: float = 0.1
     vocabulary_share: float = 1.0
-    vocabulary: str = "categories"
     seed: int = 0
     threads: int = 2
     val_limit: int = 300
 
     def __post_init__(self) -> None:
-        if self.teacher_mode not in TEACHER_MODES:
-            raise ConfigError(
-                f"teacher_mode must be one of {TEACHER_MODES}, got {self.teacher_mode!r}"
-            )
         if self.epochs < 1 or self.speech_samples < 1:
             raise ConfigError("epochs and speech_samples must be >= 1")
         if not 0.0 <= self.vocabulary_share <= 1.0:
             raise ConfigError(f"vocabulary_share must be in [0, 1], got {self.vocabulary_share}")
-        if self.kd_center and self.teacher_mode != "cached":
-            raise ConfigError(
-                "kd_center needs teacher_mode='cached' (the mean [CLS] is the table's)"
-            )
-        if self.vocabulary not in VOCABULARIES:
-            raise ConfigError(f"vocabulary must be one of {VOCABULARIES}, got {self.vocabulary!r}")
         if not 0.0 <= self.speed_perturb < 0.5:
             raise ConfigError(f"speed_perturb must be in [0, 0.5), got {self.speed_perturb}")
-        for name in ("map_kd_weight", "query_kd_weight"):
-            if getattr(self, name) < 0.0:
-                raise ConfigError(f"{name} must be >= 0, got {getattr(self, name)}")
+        if self.query_kd_weight < 0.0:
+            raise ConfigError(f"query_kd_weight must be >= 0, got {self.query_kd_weight}")
         if not 0.0 <= self.kd_hold <= 1.0:
             raise ConfigError(f"kd_hold must be in [0, 1], got {self.kd_hold}")
 
     @property
     def vocabulary_samples(self) -> int:
-        """KD-only vocabulary commands (the first of :func:`kd_speech`'s list)."""
+        """KD-only vocabulary commands (the first of :func:`category_speech`'s list)."""
         return int(round(self.vocabulary_share * self.speech_samples))
 
     def to_json(self) -> dict[str, Any]:
         d = asdict(self)
-        for name in ("map_kd_weight", "query_kd_weight", "kd_center"):
-            if not d[name]:
-                del d[name]  # runs and cards from before the term still resume and match
         d["model"] = self.model.to_json()
         return d
+
+    @classmethod
+    def from_json(cls, d: dict[str, Any]) -> StudentTrainConfig:
+        """The config of a checkpoint, card or recipe (``model`` as :meth:`StudentConfig.to_json`).
+
+        Raises:
+            ConfigError: a field this trainer does not have.
+        """
+        model = StudentConfig.from_json(d.get("model", {}))
+        return config_from_dict(cls, {**d, "model": model}, "student training config")
 
 
 def kd_lambda(step: int, total: int, weight: float, hold: float) -> float:
@@ -168,15 +140,6 @@ def kd_lambda(step: int, total: int, weight: float, hold: float) -> float:
     if step < start:
         return weight
     return weight * max(0.0, 1.0 - (step - start) / max(1.0, total - start))
-
-
-def map_distillation_loss(pred: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
-    """Squared error of the four maps (B, 4, h, w) against ``target`` maps (no gradient), each
-    pixel weighted by 1 + (``POSITIVE_WEIGHT`` - 1) times the target's quality clipped to [0, 1],
-    so the places where the text path would grasp count as much as the grasp loss's positives."""
-    target = target.detach()
-    weight = 1.0 + (POSITIVE_WEIGHT - 1.0) * target[:, 0].clamp(0.0, 1.0)
-    return ((pred - target).pow(2).sum(1) * weight).mean()
 
 
 @torch.no_grad()
@@ -243,14 +206,12 @@ def peak_rss_mb() -> float:
 
 
 class TeacherTargets:
-    """The teacher's side of L_KD for a run's batches.
-
-    In the ``cached`` mode every train sample's and vocabulary command's [CLS] (and, with
-    ``query_kd_weight`` > 0, image-free query) is computed once here and the teacher is not
-    kept; in the ``online`` mode each batch runs the teacher.
+    """The teacher's side of L_KD for a run's batches: every train sample's and vocabulary
+    command's [CLS] (and, with ``query_kd_weight`` > 0, image-free query), computed once here
+    so the teacher need not be kept.
 
     Args:
-        cfg: The run's config (``teacher_mode``, ``query_kd_weight``, ``kd_center``).
+        cfg: The run's config (``query_kd_weight``).
         teacher: The frozen teacher.
         train: The speech samples.
         vocab_texts: The KD-only commands; command ``v`` goes with train sample ``v``'s image.
@@ -265,42 +226,21 @@ class TeacherTargets:
         vocab_texts: list[str],
         progress: bool = True,
     ) -> None:
-        self.vocab_texts = vocab_texts
-        self.teacher: torch.nn.Module | None = teacher
-        self.cls_table = self.vocab_cls_table = self.query_table = self.vocab_query_table = None
-        if cfg.teacher_mode == "cached":
-            self.cls_table = teacher_cls_table(teacher, train, progress)
-            self.vocab_cls_table = teacher_cls_table(teacher, train, progress, vocab_texts)
-            if cfg.query_kd_weight:
-                self.query_table = teacher_query(teacher, [s["instruction"] for s in train.samples])
-                self.vocab_query_table = teacher_query(teacher, vocab_texts)
-            self.teacher = None  # the cached mode keeps only the tables
-        # kd_center implies the cached mode (checked by the config).
-        self.mean_cls = self.cls_table.mean(0) if cfg.kd_center else None
+        self.cls_table = teacher_cls_table(teacher, train, progress)
+        self.vocab_cls_table = teacher_cls_table(teacher, train, progress, vocab_texts)
+        self.query_table = self.vocab_query_table = torch.zeros(0, teacher.cfg.cls_dim)
+        if cfg.query_kd_weight:
+            self.query_table = teacher_query(teacher, [s["instruction"] for s in train.samples])
+            self.vocab_query_table = teacher_query(teacher, vocab_texts)
 
-    def _said(self, batch: dict[str, Any], vocab_ids: torch.Tensor) -> list[str]:
-        return list(batch["instructions"]) + [self.vocab_texts[v] for v in vocab_ids.tolist()]
-
-    def cls(
-        self, batch: dict[str, Any], vocab_ids: torch.Tensor, said_image: torch.Tensor
-    ) -> torch.Tensor:
-        """(B + V, ``cls_dim``) the batch's items' [CLS], then its V vocabulary commands'.
-
-        Args:
-            batch: The loader's batch.
-            vocab_ids: (V,) the vocabulary commands heard with it.
-            said_image: (B + V,) index into ``batch["images"]`` of each command's image (used
-                by the online teacher only).
-        """
-        if self.teacher is None:
-            return torch.cat([self.cls_table[batch["index"]], self.vocab_cls_table[vocab_ids]])
-        return teacher_cls(self.teacher, batch["images"], self._said(batch, vocab_ids), said_image)
+    def cls(self, batch: dict[str, Any], vocab_ids: torch.Tensor) -> torch.Tensor:
+        """(B + V, ``cls_dim``) the batch's items' [CLS], then its V vocabulary commands'
+        (``vocab_ids`` (V,), the vocabulary commands heard with it)."""
+        return torch.cat([self.cls_table[batch["index"]], self.vocab_cls_table[vocab_ids]])
 
     def query(self, batch: dict[str, Any], vocab_ids: torch.Tensor) -> torch.Tensor:
         """(B + V, ``cls_dim``) the same texts' image-free [CLS] queries."""
-        if self.teacher is None:
-            return torch.cat([self.query_table[batch["index"]], self.vocab_query_table[vocab_ids]])
-        return teacher_query(self.teacher, self._said(batch, vocab_ids))
+        return torch.cat([self.query_table[batch["index"]], self.vocab_query_table[vocab_ids]])
 
 
 def kd_loss(
@@ -309,16 +249,13 @@ def kd_loss(
     query: torch.Tensor | None = None,
     target_query: torch.Tensor | None = None,
     query_weight: float = 0.0,
-    mean_cls: torch.Tensor | None = None,
 ) -> tuple[torch.Tensor, torch.Tensor | None]:
-    """L_KD on [CLS] (B, ``cls_dim``): 1 - cosine (on centred [CLS] with ``mean_cls``), plus
-    ``query_weight`` times :func:`query_loss` when queries are given.
+    """L_KD on [CLS] (B, ``cls_dim``): 1 - cosine, plus ``query_weight`` times
+    :func:`query_loss` when queries are given.
 
     Returns:
         L_KD and the query term alone (None without queries).
     """
-    if mean_cls is not None:
-        cls, target_cls = cls - mean_cls, target_cls - mean_cls
     kd = (1.0 - F.cosine_similarity(cls, target_cls, dim=-1)).mean()
     if query is None:
         return kd, None
@@ -393,25 +330,25 @@ def train_student(cfg: StudentTrainConfig, progress: bool = True) -> Path:
     val = GraspDataset(cfg.data, "val", crop, scale, cfg.val_limit)
     n_vocab = cfg.vocabulary_samples
     voice = train.samples[0]["speech"]["voice"]
-    vocab = kd_speech(cfg.vocabulary, n_vocab, voice, cfg.seed)
+    vocab = category_speech(n_vocab, voice, cfg.seed)
     vocab_texts = [v["text"] for v in vocab]
     ensure_speech(train.samples + val.samples + [{"speech": v} for v in vocab], progress=progress)
     val_teacher = teacher_cls_table(teacher, val)
     t_setup = time.time()
     targets = TeacherTargets(cfg, teacher, train, vocab_texts, progress)
-    del teacher  # the cached mode keeps only the tables
+    del teacher  # only the tables are kept
     setup_seconds = time.time() - t_setup
     steps_per_epoch = len(list(make_loader(train, cfg.batch_size, 0).batch_sampler))
     total = steps_per_epoch * cfg.epochs
     for epoch in range(start, cfg.epochs):
         student.train()
         loader = make_loader(train, cfg.batch_size, seed=cfg.seed * 1000 + epoch)
-        t0, logs, map_logs, query_logs = time.time(), [], [], []
+        t0, logs, query_logs = time.time(), [], []
         bar = tqdm(loader, desc=f"epoch {epoch + 1}/{cfg.epochs}", disable=not progress)
         for k, batch in enumerate(bar):
             step = epoch * steps_per_epoch + k
             for group in optimizer.param_groups:
-                group["lr"] = _lr_at(step, total, cfg.lr) * group["lr_scale"]
+                group["lr"] = lr_at(step, total, cfg.lr) * group["lr_scale"]
             idx = batch["index"].tolist()
             heard = [j for j, i in enumerate(idx) if i < n_vocab]  # items with a vocab command
             vocab_ids = batch["index"][heard]
@@ -419,7 +356,7 @@ def train_student(cfg: StudentTrainConfig, progress: bool = True) -> Path:
             tokens = speech_tokens(clips, cfg.model.k_utter)
             image_index = batch["image_index"]
             said_image = torch.cat([image_index, image_index[heard]])
-            target_cls = targets.cls(batch, vocab_ids, said_image)
+            target_cls = targets.cls(batch, vocab_ids)
             feats = student.encode_image(batch["images"])
             item_feats = [f[said_image] for f in feats]
             query = target_query = None
@@ -431,21 +368,11 @@ def train_student(cfg: StudentTrainConfig, progress: bool = True) -> Path:
             grasp = map_loss(maps, batch["maps"])
             if query is not None:
                 target_query = targets.query(batch, vocab_ids)
-            kd, q_kd = kd_loss(
-                cls, target_cls, query, target_query, cfg.query_kd_weight, targets.mean_cls
-            )
+            kd, q_kd = kd_loss(cls, target_cls, query, target_query, cfg.query_kd_weight)
             if q_kd is not None:
                 query_logs.append(float(q_kd.detach()))
             lam = kd_lambda(step, total, cfg.kd_weight, cfg.kd_hold)
             loss = grasp + lam * kd
-            if cfg.map_kd_weight:
-                with torch.no_grad():
-                    text_maps = student.decode(
-                        [f[image_index].detach() for f in feats], target_cls[: len(idx)]
-                    )
-                map_kd = map_distillation_loss(maps, text_maps)
-                loss = loss + cfg.map_kd_weight * map_kd
-                map_logs.append(float(map_kd.detach()))
             optimizer.zero_grad(set_to_none=True)
             loss.backward()
             optimizer.step()
@@ -459,7 +386,6 @@ def train_student(cfg: StudentTrainConfig, progress: bool = True) -> Path:
                 "epoch": epoch,
                 "grasp_loss": float(grasp_mean),
                 "kd_loss": float(kd_mean),
-                **({"map_kd_loss": float(np.mean(map_logs))} if map_logs else {}),
                 **({"query_kd_loss": float(np.mean(query_logs))} if query_logs else {}),
                 "val": metrics,
                 "seconds": round(time.time() - t0, 1),

@@ -1,11 +1,5 @@
 """The object library: category metadata (from ``assets/objects/categories.json``) and seeded
-sampling of instances from the registered generators.
-
-``assets/objects/extra_categories.json`` adds train-only categories (split ``"extra"``) that no
-env, task or test scene draws unless asked (``EnvConfig.extra_categories``, ``generate
---extra-categories``): :func:`load_categories`, :func:`find_category` and ``categories("all")``
-keep to the benchmark's seen and unseen ones; :func:`category_info` and
-:func:`sample_instance` know both."""
+sampling of instances from the registered generators."""
 
 from __future__ import annotations
 
@@ -23,8 +17,6 @@ from s2g_bench.paths import asset_path
 # Importing the category modules registers their generators.
 from s2g_bench.sim.objects import (  # noqa: F401
     categories_electronics,
-    categories_extra_devices,
-    categories_extra_household,
     categories_food,
     categories_home,
     categories_kitchen,
@@ -35,7 +27,7 @@ from s2g_bench.sim.objects.builder import Builder
 from s2g_bench.sim.objects.categories import GENERATORS
 from s2g_bench.sim.objects.instance import MASS_RANGE, ObjectInstance
 
-Split = Literal["seen", "unseen", "all", "extra"]
+Split = Literal["seen", "unseen", "all"]
 _NAME = re.compile(r"^[a-z][a-z0-9_]*$")
 
 
@@ -51,7 +43,7 @@ class CategoryInfo:
     group: str  # super-category used to spread the split
     parts: tuple[str, ...]
     grasp_parts: tuple[str, ...]
-    split: Literal["seen", "unseen", "extra"]
+    split: Literal["seen", "unseen"]
     mass_range_g: tuple[float, float]
 
     @property
@@ -109,10 +101,6 @@ def _read(filename: str, splits: tuple[str, ...]) -> tuple[CategoryInfo, ...]:
     return tuple(_parse(e, splits, filename) for e in data["categories"])
 
 
-def _said(c: CategoryInfo) -> set[str]:
-    return {c.name.replace("_", " "), *c.spoken_names}
-
-
 @lru_cache(maxsize=1)
 def load_categories() -> tuple[CategoryInfo, ...]:
     """All categories in file order, parsed and validated once."""
@@ -124,32 +112,14 @@ def load_categories() -> tuple[CategoryInfo, ...]:
 
 
 @lru_cache(maxsize=1)
-def load_extra_categories() -> tuple[CategoryInfo, ...]:
-    """The train-only categories, in file order; none shares a name or a spoken name with
-    another category."""
-    infos = _read("extra_categories.json", ("extra",))
-    taken = set().union(*(_said(c) for c in load_categories()))
-    for c in infos:
-        if taken & _said(c):
-            raise ConfigError(
-                f"extra category {c.name}: {sorted(taken & _said(c))} already name another"
-            )
-        taken |= _said(c)
-    return infos
-
-
-@lru_cache(maxsize=1)
 def _by_name() -> dict[str, CategoryInfo]:
-    return {c.name: c for c in (*load_categories(), *load_extra_categories())}
+    return {c.name: c for c in load_categories()}
 
 
 def categories(split: Split = "all") -> tuple[str, ...]:
-    """Category names of a split ("seen", "unseen", "all" of those two, or the train-only
-    "extra"), in file order."""
-    if split == "extra":
-        return tuple(c.name for c in load_extra_categories())
+    """Category names of a split ("seen", "unseen" or "all" of them), in file order."""
     if split not in ("seen", "unseen", "all"):
-        raise ConfigError(f"split must be 'seen', 'unseen', 'all' or 'extra', got {split!r}")
+        raise ConfigError(f"split must be 'seen', 'unseen' or 'all', got {split!r}")
     return tuple(c.name for c in load_categories() if split == "all" or c.split == split)
 
 
