@@ -19,7 +19,7 @@ import mujoco
 import numpy as np
 
 import s2g_bench  # noqa: F401
-from s2g_bench.bench.oracle import oracle_action
+from s2g_bench.envs.oracle import oracle_action
 from s2g_bench.sim import humanoid as H
 from s2g_bench.sim.ik import HandIK
 from s2g_bench.sim.objects import categories, sample_instance

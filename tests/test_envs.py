@@ -6,7 +6,7 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import s2g_bench
-from s2g_bench.bench.oracle import oracle_action
+from s2g_bench.envs.oracle import oracle_action
 from s2g_bench.errors import ConfigError, InvalidActionError
 
 SMALL = {"resolution": 96, "speech": False}

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import s2g_bench  # noqa: F401
-from s2g_bench.bench.oracle import oracle_action
+from s2g_bench.envs.oracle import oracle_action
 from s2g_bench.sim import humanoid
 from s2g_bench.sim.grasp_pose import grasp_from_rectangle
 from s2g_bench.sim.layout import Region, sample_layout

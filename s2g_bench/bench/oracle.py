@@ -1,4 +1,5 @@
-"""The scripted ground-truth oracle: executes a ground-truth rectangle of the current target.
+"""The scripted ground-truth oracle run: executes a ground-truth rectangle of the current target
+(:func:`~s2g_bench.envs.oracle.oracle_action`) in every episode.
 
 It measures the world itself (planning, physics, scoring) with perfect perception, so its
 success rate is the ceiling any policy can reach in execution.
@@ -10,24 +11,9 @@ from collections import Counter
 from dataclasses import dataclass, field
 
 import gymnasium as gym
-import numpy as np
 from tqdm import tqdm
 
-
-def oracle_action(info: dict) -> np.ndarray:
-    """A ground-truth rectangle of the current target, preferring the commanded part.
-
-    Among the candidates it takes the one nearest the middle of the target's rectangles, a
-    stable choice that avoids grasps at a part's very end.
-    """
-    rects = np.asarray(info["target_grasps"], np.float32)
-    if rects.shape[0] == 0:
-        return np.array([-1, -1, 0, 0, 0], np.float32)  # scored as outside the image
-    parts = list(info.get("target_grasp_parts", ()))
-    want = [i for i, p in enumerate(parts) if p == info.get("target_part")]
-    pool = rects[want] if want else rects
-    middle = pool[:, :2].mean(axis=0)
-    return pool[int(np.argmin(np.linalg.norm(pool[:, :2] - middle, axis=1)))]
+from s2g_bench.envs.oracle import oracle_action
 
 
 @dataclass

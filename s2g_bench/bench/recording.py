@@ -15,7 +15,7 @@ import gymnasium as gym
 import numpy as np
 
 from s2g_bench.policies.base import PolicyOutput
-from s2g_bench.viz.recorder import RerunRecorder, _rect_strips
+from s2g_bench.viz.recorder import RerunRecorder, rect_strips
 
 
 def _gray(x: np.ndarray) -> np.ndarray:
@@ -48,7 +48,7 @@ class PolicyRecorder(RerunRecorder):
         rec.log("policy/transcript", rr.TextDocument(f"{policy} heard: {heard}"))
         rec.log(
             "camera/grasp/predicted",
-            rr.LineStrips2D(_rect_strips(out.rect), colors=[60, 140, 255], radii=1.0),
+            rr.LineStrips2D(rect_strips(out.rect), colors=[60, 140, 255], radii=1.0),
         )
         if out.maps is not None:
             rec.log("policy/maps/quality", rr.Image(_gray(out.maps[0])))

@@ -1,7 +1,7 @@
 """The two reference policies without a model: the ground-truth oracle and random.
 
 ``gt-oracle`` returns a ground-truth rectangle of the current target
-(:func:`s2g_bench.bench.oracle.oracle_action`), so in execution it measures the world itself
+(:func:`s2g_bench.envs.oracle.oracle_action`), so in execution it measures the world itself
 and in detection it scores 1 by construction. ``random`` returns a rectangle drawn uniformly
 inside the image from the input's seed, the floor any policy must beat. Card keys of
 ``random``: ``width_range`` (opening in pixels at 224 wide, default [8, 48]) and
@@ -16,6 +16,7 @@ from typing import Any
 
 import numpy as np
 
+from s2g_bench.envs.oracle import oracle_action
 from s2g_bench.errors import ConfigError
 from s2g_bench.policies.base import GraspPolicy, PolicyInput, PolicyOutput, elapsed_ms
 
@@ -27,8 +28,6 @@ class GtOraclePolicy(GraspPolicy):
         super().__init__(name, "oracle", card)
 
     def act(self, inp: PolicyInput) -> PolicyOutput:
-        from s2g_bench.bench.oracle import oracle_action
-
         start = time.perf_counter()
         info = {
             "target_grasps": inp.gt_rects,

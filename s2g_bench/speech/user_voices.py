@@ -29,7 +29,7 @@ from pathlib import Path
 import numpy as np
 
 from s2g_bench.errors import AudioError, ConfigError
-from s2g_bench.speech.voices import Voice, register_voice
+from s2g_bench.speech.voice_bank import Voice, register_voice
 
 AUDIO_SUFFIXES = (".wav", ".flac", ".ogg")
 _LOADED_ENV: set[str] = set()

@@ -15,6 +15,7 @@ from s2g_bench.errors import CheckpointError
 from s2g_bench.io import write_json
 from s2g_bench.models.teacher import Teacher, TeacherConfig
 from s2g_bench.paths import policies_dir
+from s2g_bench.train.cards import render_readme
 from s2g_bench.train.checkpoint import load_checkpoint, load_tensors, save_weights
 
 
@@ -73,101 +74,4 @@ def update_card(folder: Path, fields: dict[str, Any]) -> None:
     card = json.loads((folder / "card.json").read_text())
     card.update(fields)
     write_json(folder / "card.json", card)
-    if card.get("kind") == "student":
-        from s2g_bench.student.policy import render_student_readme
-
-        (folder / "README.md").write_text(render_student_readme(card))
-    else:
-        (folder / "README.md").write_text(render_readme(card))
-
-
-def _fmt(x: Any) -> str:
-    return f"{x:.3f}" if isinstance(x, float) else str(x)
-
-
-def render_readme(card: dict[str, Any]) -> str:
-    """A human-readable card from ``card.json`` (the JSON is the source of truth)."""
-    t, d, m = card["train"], card["data"], card["model"]
-    lines = [
-        f"# {card['name']}",
-        "",
-        card.get("description", ""),
-        "",
-        *([f"**Notes.** {card['notes']}", ""] if card.get("notes") else []),
-        "## Model",
-        f"U-shaped encoder-decoder (widths {m['widths']}), frozen all-MiniLM-L6-v2 tokens, "
-        f"ALBEF-style fusion ({m['fusion_layers']} layer{'s' if m['fusion_layers'] > 1 else ''}, "
-        f"{m['fusion_heads']} heads) whose [CLS] "
-        f"is injected by FiLM into the bottleneck"
-        f"{' and after each decoder stage' if m.get('decoder_film') else ''}; "
-        f"{'a target-mask head gates the quality map; ' if m.get('mask_head') else ''}"
-        f"use_language={m['use_language']}; "
-        f"{card['parameters']:,} trained parameters. Input: the 224x224 RGB image cropped to "
-        f"{m['crop']} (top, left, height, width); maps at half that resolution.",
-        "",
-        "## Data",
-        f"`s2g-bench generate --size {sum(d['samples'].values())} --seed {d['seed']}` "
-        f"(samples {d['samples']}, {d['samples_per_shard']} a shard, objects {d['num_objects']}).",
-        "",
-        "## Training",
-        f"{t['epochs']} epochs, batch {t['batch_size']}, AdamW lr {t['lr']} (warm-up, cosine), "
-        f"weight decay {t['weight_decay']}"
-        + (
-            f" ({t['text_weight_decay']} on the fusions' and FiLMs' weight matrices)"
-            if t.get("text_weight_decay") is not None
-            else ""
-        )
-        + f", seed {t['seed']}, {t['threads']} CPU thread(s).",
-        "",
-        "```",
-        card.get("command", ""),
-        "```",
-        "",
-    ]
-    for row in card.get("history", []):
-        lines.append(
-            f"- epoch {row['epoch']}: train loss {row['train_loss']:.4f}, "
-            f"val success {_fmt(row['val']['success'])}, {row['seconds']} s"
-        )
-    if "test_metrics" in card:
-        tm = card["test_metrics"]
-        lines += [
-            "",
-            "## Test split (top-1, IoU > 0.25 and angle within 30 degrees)",
-            "",
-            "| camera noise | S | U | H | n seen | n unseen |",
-            "|---|---|---|---|---|---|",
-        ]
-        rows = {"none": tm, **card.get("test_metrics_camera_noise", {})}
-        for noise, nm in rows.items():
-            lines.append(
-                f"| {noise} | {_fmt(nm['S'])} | {_fmt(nm['U'])} | {_fmt(nm['H'])} | "
-                f"{nm['n_seen']} | {nm['n_unseen']} |"
-            )
-        lines += ["", "```", card.get("eval_command", ""), "```"]
-    if "language_controls" in card:
-        lc = card["language_controls"]
-        lines += [
-            "",
-            f"## Language controls (test scenes with >= {lc['min_objects']} objects, "
-            f"{lc['samples']} samples)",
-            "",
-            f"- named target: S {_fmt(lc['named']['S'])}, U {_fmt(lc['named']['U'])}",
-        ]
-        if "nolang" in lc:
-            lines.append(
-                f"- no-language ablation: S {_fmt(lc['nolang']['S'])}, "
-                f"U {_fmt(lc['nolang']['U'])} (seen ratio "
-                f"{_fmt(lc['seen_ratio_named_over_nolang'])})"
-            )
-        sw = lc["swapped"]
-        lines += [
-            f"- another object's instruction ({sw['pairs']} pairs): lands on that object "
-            f"{_fmt(sw['on_other_object'])}, stays on the first {_fmt(sw['on_original_object'])}, "
-            f"succeeds on the other {_fmt(sw['other_success'])}",
-            "",
-            "```",
-            lc.get("command", ""),
-            "```",
-        ]
-    return "\n".join(lines) + "\n"
+    (folder / "README.md").write_text(render_readme(card))

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import gymnasium as gym
 
-from s2g_bench.bench.oracle import oracle_action
+from s2g_bench.envs.oracle import oracle_action
 from s2g_bench.viz.recorder import RerunRecorder
 
 

@@ -27,8 +27,8 @@ def _require_rerun():
     return rr
 
 
-def _rect_strips(rects: np.ndarray) -> list[np.ndarray]:
-    """Closed polylines (5, 2) for each (5,) rectangle."""
+def rect_strips(rects: np.ndarray) -> list[np.ndarray]:
+    """Closed polylines (5, 2), pixels, of (N, 5) or (5,) rectangles, for ``rr.LineStrips2D``."""
     rects = np.asarray(rects, np.float64).reshape(-1, 5)
     return [np.vstack([c, c[:1]]) for c in rectangle.corners(rects)] if len(rects) else []
 
@@ -92,7 +92,7 @@ class RerunRecorder(gym.Wrapper):
         rec.log(
             "camera/grasp/executed",
             rr.LineStrips2D(
-                _rect_strips(np.asarray(action)),
+                rect_strips(np.asarray(action)),
                 colors=[255, 60, 60],
                 radii=1.0,
                 labels=[info["target"]],
@@ -156,7 +156,7 @@ class RerunRecorder(gym.Wrapper):
         rec.log("camera/depth", rr.DepthImage(obs["depth"], meter=1.0))
         rec.log(
             "camera/grasp/ground_truth",
-            rr.LineStrips2D(_rect_strips(info["target_grasps"]), colors=[60, 220, 60], radii=0.6),
+            rr.LineStrips2D(rect_strips(info["target_grasps"]), colors=[60, 220, 60], radii=0.6),
         )
         rec.log("command", rr.TextDocument(str(obs["instruction"])))
         if base.targets:
