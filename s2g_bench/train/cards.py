@@ -159,7 +159,7 @@ def student_readme(card: dict[str, Any]) -> str:
         f"{t['p_clean']:.0%} left clean) and {card.get('vocabulary_samples', 0)} KD-only "
         f"commands (vocabulary `{t.get('vocabulary', 'none')}`), {t['epochs']} epochs, "
         f"batch {t['batch_size']}, AdamW lr {t['lr']} (first stages x{t['stage_lr_scale']}), lambda_KD {t['kd_weight']} held for "
-        f"{t['kd_hold']:.0%} of the steps then linearly to 0, teacher mode `{t['teacher_mode']}`, "
+        f"{t['kd_hold']:.0%} of the steps then linearly to 0, "
         f"seed {t['seed']}, {t['threads']} CPU thread(s).",
         "",
         "```",
