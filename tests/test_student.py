@@ -12,8 +12,8 @@ from torch.nn import functional as F
 from s2g_bench.errors import CheckpointError, ConfigError
 from s2g_bench.models.teacher import Teacher, TeacherConfig
 from s2g_bench.student.dwt import denoised_subbands, haar_inverse, haar_subbands, stem_from_rgb
+from s2g_bench.student.kd import kd_lambda, kd_loss, query_loss
 from s2g_bench.student.model import Student, StudentConfig
-from s2g_bench.student.train import kd_lambda, kd_loss, query_loss
 
 SMALL = TeacherConfig(widths=(4, 8, 8, 16))
 

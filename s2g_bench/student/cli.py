@@ -57,8 +57,8 @@ def _cmd_eval(args: argparse.Namespace) -> int:
 
     from s2g_bench.data.dataset import GraspDataset
     from s2g_bench.student.evaluate import evaluate_student, sample_tokens
+    from s2g_bench.student.kd import teacher_cls_table
     from s2g_bench.student.policy import load_student
-    from s2g_bench.student.train import teacher_cls_table
     from s2g_bench.train.policy import load_teacher, policy_path, update_card
 
     torch.set_num_threads(args.threads)

@@ -25,8 +25,8 @@ from torch.nn import functional as F
 
 from s2g_bench.data.dataset import GraspDataset
 from s2g_bench.student.evaluate import sample_tokens, student_outputs
+from s2g_bench.student.kd import teacher_cls_table
 from s2g_bench.student.model import Student
-from s2g_bench.student.train import teacher_cls_table
 
 
 def shuffled_order(keys: Sequence[str], seed: int = 0) -> np.ndarray:

@@ -32,12 +32,12 @@ from typing import Any
 
 import numpy as np
 import torch
-from torch.nn import functional as F
 
 from s2g_bench.configs import config_from_dict
 from s2g_bench.data.dataset import GraspDataset, make_loader
 from s2g_bench.errors import ConfigError
 from s2g_bench.seeding import stable_seed
+from s2g_bench.student.kd import TeacherTargets, kd_lambda, kd_loss, teacher_cls_table
 from s2g_bench.student.model import Student, StudentConfig, speech_tokens
 from s2g_bench.student.speech_data import augmented, ensure_speech, sample_speech
 from s2g_bench.student.vocabulary import category_speech
@@ -134,145 +134,23 @@ class StudentTrainConfig:
         return config_from_dict(cls, {**d, "model": model}, "student training config")
 
 
-def kd_lambda(step: int, total: int, weight: float, hold: float) -> float:
-    """The off-ramp: ``weight`` until ``hold * total``, then linear to 0 at ``total``."""
-    start = hold * total
-    if step < start:
-        return weight
-    return weight * max(0.0, 1.0 - (step - start) / max(1.0, total - start))
-
-
-@torch.no_grad()
-def teacher_query(teacher: torch.nn.Module, texts: list[str], batch: int = 256) -> torch.Tensor:
-    """(len(texts), ``cls_dim``) the image-free [CLS] query of each text (no image needed)."""
-    out = [
-        teacher.text_query(*teacher.text_tokens(texts[i : i + batch]))
-        for i in range(0, len(texts), batch)
-    ]
-    return torch.cat(out) if out else torch.zeros(0, teacher.cfg.cls_dim)
-
-
-def query_loss(student_query: torch.Tensor, teacher_query: torch.Tensor) -> torch.Tensor:
-    """Mean of ``|q_s - q_t|^2 / |q_t|^2`` over the batch, queries (B, ``cls_dim``)."""
-    err = (student_query - teacher_query).pow(2).sum(-1)
-    return (err / teacher_query.pow(2).sum(-1).clamp(min=1e-8)).mean()
-
-
-@torch.no_grad()
-def teacher_cls(
-    teacher: torch.nn.Module,
-    images: torch.Tensor,
-    texts: list[str],
-    image_index: torch.Tensor | None = None,
-) -> torch.Tensor:
-    """The teacher's fused [CLS] (B, ``cls_dim``) of each text with its image."""
-    feats = teacher.encode_image(images)
-    if image_index is not None:
-        feats = [f[image_index] for f in feats]
-    tokens, mask = teacher.text_tokens(texts)
-    return teacher.encode_cls(feats, tokens, mask)
-
-
-def teacher_cls_table(
-    teacher: torch.nn.Module,
-    ds: GraspDataset,
-    progress: bool = False,
-    texts: list[str] | None = None,
-) -> torch.Tensor:
-    """(len(ds), ``cls_dim``) the teacher's [CLS] of every sample's image with its own
-    instruction; with ``texts``, (len(texts), ``cls_dim``) that of sample ``i``'s image with
-    ``texts[i]``."""
-    from tqdm import tqdm
-
-    n = len(ds) if texts is None else len(texts)
-    table = torch.zeros(n, teacher.cfg.cls_dim)
-    for batch in tqdm(make_loader(ds, 64, seed=None), desc="teacher [CLS]", disable=not progress):
-        keep = [j for j, i in enumerate(batch["index"].tolist()) if i < n]
-        if not keep:
-            continue
-        ids = batch["index"][keep]
-        said = (
-            [batch["instructions"][j] for j in keep]
-            if texts is None
-            else [texts[i] for i in ids.tolist()]
-        )
-        table[ids] = teacher_cls(teacher, batch["images"], said, batch["image_index"][keep])
-    return table
-
-
 def peak_rss_mb() -> float:
     """Peak resident memory of this process so far, MiB (Linux reports KiB)."""
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
-
-
-class TeacherTargets:
-    """The teacher's side of L_KD for a run's batches: every train sample's and vocabulary
-    command's [CLS] (and, with ``query_kd_weight`` > 0, image-free query), computed once here
-    so the teacher need not be kept.
-
-    Args:
-        cfg: The run's config (``query_kd_weight``).
-        teacher: The frozen teacher.
-        train: The speech samples.
-        vocab_texts: The KD-only commands; command ``v`` goes with train sample ``v``'s image.
-        progress: Progress bars while the tables are computed.
-    """
-
-    def __init__(
-        self,
-        cfg: StudentTrainConfig,
-        teacher: torch.nn.Module,
-        train: GraspDataset,
-        vocab_texts: list[str],
-        progress: bool = True,
-    ) -> None:
-        self.cls_table = teacher_cls_table(teacher, train, progress)
-        self.vocab_cls_table = teacher_cls_table(teacher, train, progress, vocab_texts)
-        self.query_table = self.vocab_query_table = torch.zeros(0, teacher.cfg.cls_dim)
-        if cfg.query_kd_weight:
-            self.query_table = teacher_query(teacher, [s["instruction"] for s in train.samples])
-            self.vocab_query_table = teacher_query(teacher, vocab_texts)
-
-    def cls(self, batch: dict[str, Any], vocab_ids: torch.Tensor) -> torch.Tensor:
-        """(B + V, ``cls_dim``) the batch's items' [CLS], then its V vocabulary commands'
-        (``vocab_ids`` (V,), the vocabulary commands heard with it)."""
-        return torch.cat([self.cls_table[batch["index"]], self.vocab_cls_table[vocab_ids]])
-
-    def query(self, batch: dict[str, Any], vocab_ids: torch.Tensor) -> torch.Tensor:
-        """(B + V, ``cls_dim``) the same texts' image-free [CLS] queries."""
-        return torch.cat([self.query_table[batch["index"]], self.vocab_query_table[vocab_ids]])
-
-
-def kd_loss(
-    cls: torch.Tensor,
-    target_cls: torch.Tensor,
-    query: torch.Tensor | None = None,
-    target_query: torch.Tensor | None = None,
-    query_weight: float = 0.0,
-) -> tuple[torch.Tensor, torch.Tensor | None]:
-    """L_KD on [CLS] (B, ``cls_dim``): 1 - cosine, plus ``query_weight`` times
-    :func:`query_loss` when queries are given.
-
-    Returns:
-        L_KD and the query term alone (None without queries).
-    """
-    kd = (1.0 - F.cosine_similarity(cls, target_cls, dim=-1)).mean()
-    if query is None:
-        return kd, None
-    q_kd = query_loss(query, target_query)
-    return kd + query_weight * q_kd, q_kd
 
 
 def batch_clips(
     cfg: StudentTrainConfig,
     train: GraspDataset,
     vocab: list[dict[str, Any]],
-    idx: list[int],
-    vocab_ids: list[int],
+    batch: dict[str, Any],
     epoch: int,
-) -> list[np.ndarray]:
-    """The batch's augmented clips: items ``idx`` of ``train``, then vocabulary commands
-    ``vocab_ids``, each seeded by (seed, epoch, item) so a resumed run hears the same."""
+) -> tuple[list[np.ndarray], list[int]]:
+    """The batch's augmented clips: its items', then a vocabulary command's for every item
+    ``i`` below ``len(vocab)`` (command ``i`` goes with item ``i``'s image), each seeded by
+    (seed, epoch, item) so a resumed run hears the same; and those items' batch positions."""
+    idx = batch["index"].tolist()
+    heard = [j for j, i in enumerate(idx) if i < len(vocab)]
     items = [
         augmented(
             sample_speech(train.samples[i]),
@@ -282,15 +160,83 @@ def batch_clips(
         )
         for i in idx
     ]
-    return items + [
+    commands = [
         augmented(
-            sample_speech({"speech": vocab[v]}),
-            stable_seed(cfg.seed, epoch, "vocabulary", v),
+            sample_speech({"speech": vocab[idx[j]]}),
+            stable_seed(cfg.seed, epoch, "vocabulary", idx[j]),
             cfg.p_clean,
             cfg.speed_perturb,
         )
-        for v in vocab_ids
+        for j in heard
     ]
+    return items + commands, heard
+
+
+def batch_losses(
+    cfg: StudentTrainConfig,
+    student: Student,
+    targets: TeacherTargets,
+    batch: dict[str, Any],
+    clips: list[np.ndarray],
+    heard: list[int],
+) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor | None]:
+    """The grasp loss, L_KD and its query term (None with ``query_kd_weight`` 0) of a batch.
+
+    Args:
+        cfg: The run's config.
+        student: The student being trained.
+        targets: The teacher's side of L_KD.
+        batch: The loader's batch (B items).
+        clips: :func:`batch_clips`' B item clips, then one clip per vocabulary command.
+        heard: Positions in the batch of the items whose images the vocabulary commands share.
+    """
+    vocab_ids = batch["index"][heard]
+    tokens = speech_tokens(clips, cfg.model.k_utter)
+    image_index = batch["image_index"]
+    said_image = torch.cat([image_index, image_index[heard]])
+    feats = student.encode_image(batch["images"])
+    item_feats = [f[said_image] for f in feats]
+    query = target_query = None
+    if cfg.query_kd_weight:
+        cls, query = student.speech_cls_and_query(item_feats, tokens)
+    else:
+        cls = student.speech_cls(item_feats, tokens)
+    maps = student.decode([f[image_index] for f in feats], cls[: len(image_index)])
+    grasp = map_loss(maps, batch["maps"])
+    if query is not None:
+        target_query = targets.query(batch, vocab_ids)
+    target_cls = targets.cls(batch, vocab_ids)
+    kd, q_kd = kd_loss(cls, target_cls, query, target_query, cfg.query_kd_weight)
+    return grasp, kd, q_kd
+
+
+def _optimizer(student: Student, cfg: StudentTrainConfig) -> torch.optim.AdamW:
+    """AdamW over the projector (``lr``) and the trained stages (``stage_lr_scale`` of it)."""
+    stages = [p for m in student.trained_modules()[1:] for p in m.parameters()]
+    groups = [
+        {"params": list(student.projector.parameters()), "lr_scale": 1.0},
+        {"params": stages, "lr_scale": cfg.stage_lr_scale},
+    ]
+    return torch.optim.AdamW(groups, lr=cfg.lr, weight_decay=cfg.weight_decay)
+
+
+def _resume(
+    out: Path, cfg: StudentTrainConfig, student: Student, optimizer: torch.optim.Optimizer
+) -> tuple[int, list[dict[str, Any]]]:
+    """The next epoch and the history of the run in ``out`` (0 and [] for a new run), its
+    weights and optimizer state loaded.
+
+    Raises:
+        ConfigError: ``out`` holds a run with another config.
+    """
+    last = latest_checkpoint(out)
+    if last is None:
+        return 0, []
+    record = load_checkpoint(last, student, optimizer)
+    now = json.loads(json.dumps(cfg.to_json()))
+    if {**record["train_config"], "out": cfg.out} != now:
+        raise ConfigError(f"{out} holds a run with another config; pick a new --out")
+    return record["epoch"] + 1, record["history"]
 
 
 def train_student(cfg: StudentTrainConfig, progress: bool = True) -> Path:
@@ -306,21 +252,9 @@ def train_student(cfg: StudentTrainConfig, progress: bool = True) -> Path:
     teacher = load_teacher(cfg.teacher)
     torch.manual_seed(cfg.seed)
     student = Student.from_teacher(teacher, cfg.model)
-    stages = [p for m in student.trained_modules()[1:] for p in m.parameters()]
-    groups = [
-        {"params": list(student.projector.parameters()), "lr_scale": 1.0},
-        {"params": stages, "lr_scale": cfg.stage_lr_scale},
-    ]
-    optimizer = torch.optim.AdamW(groups, lr=cfg.lr, weight_decay=cfg.weight_decay)
-    history: list[dict[str, Any]] = []
-    start = 0
+    optimizer = _optimizer(student, cfg)
+    start, history = _resume(out, cfg, student, optimizer)
     last = latest_checkpoint(out)
-    if last is not None:
-        record = load_checkpoint(last, student, optimizer)
-        now = json.loads(json.dumps(cfg.to_json()))
-        if {**record["train_config"], "out": cfg.out} != now:
-            raise ConfigError(f"{out} holds a run with another config; pick a new --out")
-        start, history = record["epoch"] + 1, record["history"]
     crop, scale = teacher.cfg.crop, teacher.cfg.map_scale
     train = GraspDataset(cfg.data, "train", crop, scale, cfg.speech_samples)
     if len(train) < cfg.speech_samples:
@@ -328,9 +262,8 @@ def train_student(cfg: StudentTrainConfig, progress: bool = True) -> Path:
             f"{cfg.data} has {len(train)} train samples, fewer than {cfg.speech_samples}"
         )
     val = GraspDataset(cfg.data, "val", crop, scale, cfg.val_limit)
-    n_vocab = cfg.vocabulary_samples
     voice = train.samples[0]["speech"]["voice"]
-    vocab = category_speech(n_vocab, voice, cfg.seed)
+    vocab = category_speech(cfg.vocabulary_samples, voice, cfg.seed)
     vocab_texts = [v["text"] for v in vocab]
     ensure_speech(train.samples + val.samples + [{"speech": v} for v in vocab], progress=progress)
     val_teacher = teacher_cls_table(teacher, val)
@@ -349,26 +282,8 @@ def train_student(cfg: StudentTrainConfig, progress: bool = True) -> Path:
             step = epoch * steps_per_epoch + k
             for group in optimizer.param_groups:
                 group["lr"] = lr_at(step, total, cfg.lr) * group["lr_scale"]
-            idx = batch["index"].tolist()
-            heard = [j for j, i in enumerate(idx) if i < n_vocab]  # items with a vocab command
-            vocab_ids = batch["index"][heard]
-            clips = batch_clips(cfg, train, vocab, idx, vocab_ids.tolist(), epoch)
-            tokens = speech_tokens(clips, cfg.model.k_utter)
-            image_index = batch["image_index"]
-            said_image = torch.cat([image_index, image_index[heard]])
-            target_cls = targets.cls(batch, vocab_ids)
-            feats = student.encode_image(batch["images"])
-            item_feats = [f[said_image] for f in feats]
-            query = target_query = None
-            if cfg.query_kd_weight:
-                cls, query = student.speech_cls_and_query(item_feats, tokens)
-            else:
-                cls = student.speech_cls(item_feats, tokens)
-            maps = student.decode([f[image_index] for f in feats], cls[: len(idx)])
-            grasp = map_loss(maps, batch["maps"])
-            if query is not None:
-                target_query = targets.query(batch, vocab_ids)
-            kd, q_kd = kd_loss(cls, target_cls, query, target_query, cfg.query_kd_weight)
+            clips, heard = batch_clips(cfg, train, vocab, batch, epoch)
+            grasp, kd, q_kd = batch_losses(cfg, student, targets, batch, clips, heard)
             if q_kd is not None:
                 query_logs.append(float(q_kd.detach()))
             lam = kd_lambda(step, total, cfg.kd_weight, cfg.kd_hold)
