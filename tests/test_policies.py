@@ -11,7 +11,6 @@ from s2g_bench.policies import (
     GraspPolicy,
     PolicyInput,
     PolicyOutput,
-    PolicyUnavailableError,
     known_policies,
     load_policy,
     read_card,
@@ -48,7 +47,7 @@ def test_unknown_policy_lists_the_known_ones():
 
 def test_unshipped_policy_fails_clearly(tmp_path, monkeypatch):
     monkeypatch.setattr(registry, "policies_dir", lambda: tmp_path)
-    with pytest.raises(PolicyUnavailableError, match="speech2grasp.*not available"):
+    with pytest.raises(UnknownObjectError, match="unknown policy 'speech2grasp'"):
         load_policy("speech2grasp")
     # A card whose code is missing is also "not available", not an ImportError.
     (tmp_path / "mine").mkdir()

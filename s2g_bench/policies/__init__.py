@@ -12,7 +12,6 @@ The names, cards and loaders are listed in :mod:`~s2g_bench.policies.registry`.
 
 from s2g_bench.policies.base import MODALITIES, GraspPolicy, PolicyInput, PolicyOutput
 from s2g_bench.policies.registry import (
-    REGISTRY,
     PolicyUnavailableError,
     check_available,
     known_policies,
@@ -22,7 +21,6 @@ from s2g_bench.policies.registry import (
 
 __all__ = [
     "MODALITIES",
-    "REGISTRY",
     "GraspPolicy",
     "PolicyInput",
     "PolicyOutput",

@@ -1,4 +1,4 @@
-"""Policies by name: ``policies/<name>/card.json`` plus the loader the registry names for it.
+"""Policies by name: ``policies/<name>/card.json`` names its loader, ``"module:function"``.
 
 =======================  ======================================================================
 ``text-oracle``          the teacher on the true text (no speech at all)
@@ -11,8 +11,10 @@
 ``random``               a seeded random rectangle inside the image
 =======================  ======================================================================
 
-A folder under ``policies/`` whose card names a ``"loader"`` (``"module:function"``) is a policy
-too, so a new policy is a new folder rather than a code change here.
+Every policy, shipped or new, is loaded the one way: the loader its card names is called with
+``(name, folder, card)`` and returns a :class:`~s2g_bench.policies.base.GraspPolicy`, so a new
+policy is a new folder rather than a code change here. Folders whose card names no loader (the
+teachers, which the policies above load by name) are networks, not policies.
 """
 
 from __future__ import annotations
@@ -26,22 +28,6 @@ from typing import Any
 from s2g_bench.errors import CheckpointError, UnknownObjectError
 from s2g_bench.paths import policies_dir
 from s2g_bench.policies.base import GraspPolicy
-
-_TEACHER = "s2g_bench.policies.teacher_policies"
-_SIMPLE = "s2g_bench.policies.simple"
-_STUDENT = "s2g_bench.policies.student_policy:load"
-
-REGISTRY: dict[str, str] = {
-    "text-oracle": f"{_TEACHER}:load",
-    "whisper-cascade": f"{_TEACHER}:load",
-    "pocketsphinx-cascade": f"{_TEACHER}:load",
-    "speech2grasp": _STUDENT,
-    "speech2grasp-nodwt": _STUDENT,
-    "speech2grasp-50": _STUDENT,
-    "speech2grasp-75": _STUDENT,
-    "gt-oracle": f"{_SIMPLE}:load",
-    "random": f"{_SIMPLE}:load",
-}
 
 Loader = Callable[[str, Path, dict[str, Any]], GraspPolicy]
 
@@ -63,15 +49,12 @@ def _read(path: Path) -> dict[str, Any] | None:
 
 
 def known_policies() -> tuple[str, ...]:
-    """Registry names, then folders whose card names its own ``loader``, sorted."""
-    extra = []
+    """The folders under ``policies/`` whose card names a ``loader``, sorted."""
     folder = policies_dir()
-    if folder.is_dir():
-        for path in sorted(folder.glob("*/card.json")):
-            card = _read(path)
-            if card and "loader" in card and path.parent.name not in REGISTRY:
-                extra.append(path.parent.name)
-    return (*REGISTRY, *extra)
+    if not folder.is_dir():
+        return ()
+    cards = ((path.parent.name, _read(path)) for path in sorted(folder.glob("*/card.json")))
+    return tuple(name for name, card in cards if card and "loader" in card)
 
 
 def check_known(name: str) -> None:
@@ -84,22 +67,17 @@ def read_card(name: str) -> dict[str, Any]:
     """The ``card.json`` of policy ``name``.
 
     Raises:
-        UnknownObjectError: ``name`` is not a known policy.
-        PolicyUnavailableError: the folder or its card is missing or unreadable.
+        UnknownObjectError: ``name`` is not a known policy (the known ones are listed).
     """
     check_known(name)
-    path = _card_path(name)
-    card = _read(path)
-    if card is None:
-        raise PolicyUnavailableError(
-            f"policy {name!r} is not available: {path} is missing or not a JSON object "
-            "(has it been trained and shipped yet?)"
-        )
+    card = _read(_card_path(name))
+    if card is None:  # removed or broken since known_policies read it
+        raise PolicyUnavailableError(f"policy {name!r}: {_card_path(name)} is no longer readable")
     return card
 
 
 def _loader(name: str, card: dict[str, Any]) -> Loader:
-    spec = card.get("loader") or REGISTRY.get(name)
+    spec = card.get("loader")
     if not isinstance(spec, str) or ":" not in spec:
         raise PolicyUnavailableError(f"policy {name!r}: no loader 'module:function' ({spec!r})")
     module_name, func = spec.split(":", 1)
@@ -128,7 +106,7 @@ def load_policy(name: str) -> GraspPolicy:
 
     Raises:
         UnknownObjectError: ``name`` is not a known policy.
-        PolicyUnavailableError: it is known but not shipped (no folder, card or code).
+        PolicyUnavailableError: its loader's code is missing or returns no policy.
     """
     card = read_card(name)
     policy = _loader(name, card)(name, _card_path(name).parent, card)
