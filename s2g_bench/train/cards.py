@@ -16,6 +16,16 @@ def render_readme(card: dict[str, Any]) -> str:
     return student_readme(card) if card.get("kind") == "student" else teacher_readme(card)
 
 
+def _recipe(card: dict[str, Any]) -> str:
+    """The sentence naming the card's recipe (``recipes/<name>.toml``), its hash and overrides."""
+    recipe = card.get("recipe")
+    if not recipe:
+        return ""
+    said = f"Recipe `recipes/{recipe['name']}.toml` (sha256 {recipe['sha256'][:12]})"
+    overrides = recipe.get("overrides")
+    return said + (f", overridden by {', '.join(overrides)}." if overrides else ".")
+
+
 def _fmt(x: Any) -> str:
     return f"{x:.3f}" if isinstance(x, float) else str(x)
 
@@ -46,13 +56,8 @@ def teacher_readme(card: dict[str, Any]) -> str:
         "",
         "## Training",
         f"{t['epochs']} epochs, batch {t['batch_size']}, AdamW lr {t['lr']} (warm-up, cosine), "
-        f"weight decay {t['weight_decay']}"
-        + (
-            f" ({t['text_weight_decay']} on the fusions' and FiLMs' weight matrices)"
-            if t.get("text_weight_decay") is not None
-            else ""
-        )
-        + f", seed {t['seed']}, {t['threads']} CPU thread(s).",
+        f"weight decay {t['weight_decay']}, mirroring {'on' if t['hflip'] else 'off'}, "
+        f"seed {t['seed']}, {t['threads']} CPU thread(s). {_recipe(card)}",
         "",
         "```",
         card.get("command", ""),
@@ -64,48 +69,59 @@ def teacher_readme(card: dict[str, Any]) -> str:
             f"- epoch {row['epoch']}: train loss {row['train_loss']:.4f}, "
             f"val success {_fmt(row['val']['success'])}, {row['seconds']} s"
         )
-    if "test_metrics" in card:
-        tm = card["test_metrics"]
-        lines += [
-            "",
-            "## Test split (top-1, IoU > 0.25 and angle within 30 degrees)",
-            "",
-            "| camera noise | S | U | H | n seen | n unseen |",
-            "|---|---|---|---|---|---|",
-        ]
-        rows = {"none": tm, **card.get("test_metrics_camera_noise", {})}
-        for noise, nm in rows.items():
-            lines.append(
-                f"| {noise} | {_fmt(nm['S'])} | {_fmt(nm['U'])} | {_fmt(nm['H'])} | "
-                f"{nm['n_seen']} | {nm['n_unseen']} |"
-            )
-        lines += ["", "```", card.get("eval_command", ""), "```"]
-    if "language_controls" in card:
-        lc = card["language_controls"]
-        lines += [
-            "",
-            f"## Language controls (test scenes with >= {lc['min_objects']} objects, "
-            f"{lc['samples']} samples)",
-            "",
-            f"- named target: S {_fmt(lc['named']['S'])}, U {_fmt(lc['named']['U'])}",
-        ]
-        if "nolang" in lc:
-            lines.append(
-                f"- no-language ablation: S {_fmt(lc['nolang']['S'])}, "
-                f"U {_fmt(lc['nolang']['U'])} (seen ratio "
-                f"{_fmt(lc['seen_ratio_named_over_nolang'])})"
-            )
-        sw = lc["swapped"]
-        lines += [
-            f"- another object's instruction ({sw['pairs']} pairs): lands on that object "
-            f"{_fmt(sw['on_other_object'])}, stays on the first {_fmt(sw['on_original_object'])}, "
-            f"succeeds on the other {_fmt(sw['other_success'])}",
-            "",
-            "```",
-            lc.get("command", ""),
-            "```",
-        ]
+    lines += _teacher_test_table(card) + _language_controls(card)
     return "\n".join(lines) + "\n"
+
+
+def _teacher_test_table(card: dict[str, Any]) -> list[str]:
+    """README lines of a teacher card's test metrics, clean and under camera noise."""
+    if "test_metrics" not in card:
+        return []
+    lines = [
+        "",
+        "## Test split (top-1, IoU > 0.25 and angle within 30 degrees)",
+        "",
+        "| camera noise | S | U | H | n seen | n unseen |",
+        "|---|---|---|---|---|---|",
+    ]
+    rows = {"none": card["test_metrics"], **card.get("test_metrics_camera_noise", {})}
+    for noise, nm in rows.items():
+        lines.append(
+            f"| {noise} | {_fmt(nm['S'])} | {_fmt(nm['U'])} | {_fmt(nm['H'])} | "
+            f"{nm['n_seen']} | {nm['n_unseen']} |"
+        )
+    return [*lines, "", "```", card.get("eval_command", ""), "```"]
+
+
+def _language_controls(card: dict[str, Any]) -> list[str]:
+    """README lines of a teacher card's language controls (named, ablation, swapped)."""
+    if "language_controls" not in card:
+        return []
+    lc = card["language_controls"]
+    lines = [
+        "",
+        f"## Language controls (test scenes with >= {lc['min_objects']} objects, "
+        f"{lc['samples']} samples)",
+        "",
+        f"- named target: S {_fmt(lc['named']['S'])}, U {_fmt(lc['named']['U'])}",
+    ]
+    if "nolang" in lc:
+        lines.append(
+            f"- no-language ablation: S {_fmt(lc['nolang']['S'])}, "
+            f"U {_fmt(lc['nolang']['U'])} (seen ratio "
+            f"{_fmt(lc['seen_ratio_named_over_nolang'])})"
+        )
+    sw = lc["swapped"]
+    return [
+        *lines,
+        f"- another object's instruction ({sw['pairs']} pairs): lands on that object "
+        f"{_fmt(sw['on_other_object'])}, stays on the first {_fmt(sw['on_original_object'])}, "
+        f"succeeds on the other {_fmt(sw['other_success'])}",
+        "",
+        "```",
+        lc.get("command", ""),
+        "```",
+    ]
 
 
 NOISE_ORDER = ("none", "mild", "severe")
@@ -157,10 +173,10 @@ def student_readme(card: dict[str, Any]) -> str:
         f"{card['speech_samples']} speech samples (the first of the train split, training voice "
         f"`joe`, augmented on the fly: speed in 1 +- {t.get('speed_perturb', 0)}, "
         f"{t['p_clean']:.0%} left clean) and {card.get('vocabulary_samples', 0)} KD-only "
-        f"commands (vocabulary `{t.get('vocabulary', 'none')}`), {t['epochs']} epochs, "
+        f"commands over the benchmark's category names, {t['epochs']} epochs, "
         f"batch {t['batch_size']}, AdamW lr {t['lr']} (first stages x{t['stage_lr_scale']}), lambda_KD {t['kd_weight']} held for "
         f"{t['kd_hold']:.0%} of the steps then linearly to 0, "
-        f"seed {t['seed']}, {t['threads']} CPU thread(s).",
+        f"seed {t['seed']}, {t['threads']} CPU thread(s). {_recipe(card)}",
         "",
         "```",
         card.get("command", ""),
