@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from s2g_bench.grasp.metrics import seen_unseen
+from s2g_bench.grasp.metrics import success_rates
 
 METRICS = ("detection", "execution")
 
@@ -65,9 +65,7 @@ def aggregate(rows: Sequence[dict], cards: dict[str, dict] | None = None) -> lis
     ).items():
         per_rerun = []
         for _, runs in sorted(_group(group, ("rerun",)).items()):
-            ok = [r["success"] for r in runs]
-            f = seen_unseen(ok, [r["category_split"] for r in runs])
-            f["success"] = float(np.mean(ok))
+            f = success_rates([r["success"] for r in runs], [r["category_split"] for r in runs])
             if metric == "execution":
                 f["targets_grasped"] = float(
                     np.mean([r["steps_succeeded"] / len(r["target"].split(",")) for r in runs])

@@ -14,7 +14,8 @@ Output, in ``out/``:
 * ``results.json``: ``suite`` (resolved), ``dataset`` (its folder name), ``policies``
   (kind, modality, speech samples, card description), ``per_episode`` (suite, metric, policy, condition, voice, acoustic, camera,
   rerun, item, seed, category_split, instruction, transcript, rect, success,
-  failure_reason, cls_latency_ms, latency_ms; detection adds scene_seed, target, target_part;
+  failure_reason, cls_latency_ms, latency_ms; detection adds scene_seed, target, target_part,
+  n_objects (rows of :func:`~s2g_bench.data.scoring.score_detections` plus the run's fields);
   execution adds object_split, speech_seed, steps, steps_succeeded, step_transcripts),
   ``aggregated`` (see
   :func:`~s2g_bench.bench.aggregate.aggregate`) and ``latency`` per policy;

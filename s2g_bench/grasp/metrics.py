@@ -101,3 +101,9 @@ def seen_unseen(successes: Sequence[bool], splits: Sequence[str]) -> dict[str, f
     u = float(unseen.mean()) if unseen.size else float("nan")
     h = harmonic_mean(s, u) if seen.size and unseen.size else float("nan")
     return {"S": s, "U": u, "H": h, "n_seen": int(seen.size), "n_unseen": int(unseen.size)}
+
+
+def success_rates(successes: Sequence[bool], splits: Sequence[str]) -> dict[str, float | int]:
+    """:func:`seen_unseen` and ``success``, the rate over every sample (NaN for none)."""
+    ok = np.asarray(successes, bool)
+    return {**seen_unseen(ok, splits), "success": float(ok.mean()) if ok.size else float("nan")}

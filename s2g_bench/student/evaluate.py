@@ -2,7 +2,8 @@
 
 Speech for sample ``i`` is the sample's command spoken in ``voice`` and ``condition`` (default:
 its own clean training-voice clip); images may carry seeded camera noise. The rows have the
-teacher evaluation's schema plus the cosine similarity of the two [CLS] embeddings.
+schema of :func:`~s2g_bench.data.scoring.score_detections` (the teacher's too) plus ``cos``,
+the cosine similarity of the two [CLS] embeddings, when the teacher's are given.
 """
 
 from __future__ import annotations
@@ -14,8 +15,8 @@ import torch
 from torch.nn import functional as F
 
 from s2g_bench.data.dataset import GraspDataset, make_loader
+from s2g_bench.data.scoring import score_detections
 from s2g_bench.grasp.maps import maps_to_image_rects
-from s2g_bench.grasp.metrics import grasp_success, seen_unseen
 from s2g_bench.sim.camera_noise import noisy_images
 from s2g_bench.student.model import Student, speech_tokens
 from s2g_bench.student.speech_data import sample_speech
@@ -76,28 +77,15 @@ def evaluate_student(
     rerun: int = 0,
     tokens: torch.Tensor | None = None,
 ) -> dict[str, Any]:
-    """Per-sample rows and aggregated S / U / H (and mean [CLS] cosine with ``teacher_cls``)."""
+    """``per_item`` rows and S / U / H (and the mean [CLS] cosine with ``teacher_cls``)."""
     if tokens is None:
         tokens = sample_tokens(student, ds, voice, condition, rerun)
     out = student_outputs(student, ds, tokens, camera_noise=camera_noise, rerun=rerun)
-    cos = None
+    result = score_detections(out["rects"], ds)
     if teacher_cls is not None:
         cos = F.cosine_similarity(torch.from_numpy(out["cls"]), teacher_cls, dim=-1).numpy()
-    rows = []
-    for i, s in enumerate(ds.samples):
-        rows.append(
-            {
-                "index": i,
-                "target": s["target"],
-                "category_split": s["category_split"],
-                "instruction": s["instruction"],
-                "pred": [round(float(v), 4) for v in out["rects"][i]],
-                "success": bool(grasp_success(out["rects"][i], ds.target_rects(i))),
-                **({"cos": round(float(cos[i]), 5)} if cos is not None else {}),
-            }
-        )
-    agg = seen_unseen([r["success"] for r in rows], [r["category_split"] for r in rows])
-    agg["success"] = float(np.mean([r["success"] for r in rows])) if rows else float("nan")
-    if cos is not None:
-        agg["cos_mean"], agg["cos_std"] = float(cos.mean()), float(cos.std())
-    return {"per_sample": rows, "aggregated": agg}
+        for row, c in zip(result["per_item"], cos, strict=True):
+            row["cos"] = round(float(c), 5)
+        result["aggregated"]["cos_mean"] = float(cos.mean())
+        result["aggregated"]["cos_std"] = float(cos.std())
+    return result

@@ -1,9 +1,10 @@
 """Scoring a teacher on a split: top-1 rectangles, the success rule, S / U / H.
 
-The output schema (as ``lerobot-eval``'s ``eval_info.json``): ``per_sample`` rows (index,
-scene seed, target, category split, instruction, predicted rectangle, success) and
-``aggregated`` (S, U, H, counts). Evaluation is deterministic given weights, data and
-``threads``.
+The output schema (as ``lerobot-eval``'s ``eval_info.json``) is
+:func:`~s2g_bench.data.scoring.score_detections`': ``per_item`` rows (item, scene seed, target,
+its part, category split, instruction, objects in the scene, predicted rectangle, success,
+failure reason) and ``aggregated`` (S, U, H, counts, success). Evaluation is deterministic
+given weights, data and ``threads``.
 """
 
 from __future__ import annotations
@@ -14,8 +15,8 @@ import numpy as np
 import torch
 
 from s2g_bench.data.dataset import GraspDataset, collate, make_loader
+from s2g_bench.data.scoring import score_detections
 from s2g_bench.grasp.maps import maps_to_image_rects
-from s2g_bench.grasp.metrics import grasp_success, seen_unseen
 from s2g_bench.models.teacher import Teacher
 
 
@@ -58,23 +59,6 @@ def predict_split(
 def evaluate_model(
     model: Teacher, ds: GraspDataset, progress: bool = False, camera_noise: str | None = None
 ) -> dict[str, Any]:
-    """Per-sample results and S / U / H of ``model`` on ``ds`` (with seeded ``camera_noise``)."""
+    """``per_item`` rows and S / U / H of ``model`` on ``ds`` (with seeded ``camera_noise``)."""
     preds = predict_split(model, ds, progress=progress, camera_noise=camera_noise)
-    rows = []
-    for i, s in enumerate(ds.samples):
-        ok = grasp_success(preds[i], ds.target_rects(i))
-        rows.append(
-            {
-                "index": i,
-                "scene_seed": ds.scene_seeds[s["scene"]],
-                "target": s["target"],
-                "category_split": s["category_split"],
-                "instruction": s["instruction"],
-                "n_objects": len(ds.scene_objects[s["scene"]]),
-                "pred": [round(float(v), 4) for v in preds[i]],
-                "success": bool(ok),
-            }
-        )
-    agg = seen_unseen([r["success"] for r in rows], [r["category_split"] for r in rows])
-    agg["success"] = float(np.mean([r["success"] for r in rows])) if rows else float("nan")
-    return {"per_sample": rows, "aggregated": agg}
+    return score_detections(preds, ds)
