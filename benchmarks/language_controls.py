@@ -132,9 +132,7 @@ def main() -> None:
     teacher = load_teacher(args.teacher)
     nolang = load_teacher(args.nolang) if args.nolang else None
     cfg = teacher.cfg
-    if nolang is not None and nolang.cfg.depth != cfg.depth:
-        raise SystemExit("--teacher and --nolang must read the same inputs (RGB or RGB-D)")
-    ds = GraspDataset(args.data, args.split, cfg.crop, cfg.map_scale, depth=cfg.depth)
+    ds = GraspDataset(args.data, args.split, cfg.crop, cfg.map_scale)
     result = language_controls(teacher, nolang, ds, args.min_objects)
     result["command"] = (
         f"python benchmarks/language_controls.py --teacher {args.teacher} --nolang {args.nolang} "

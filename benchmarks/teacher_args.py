@@ -33,8 +33,7 @@ def teacher_parser(doc: str, several: bool = True) -> argparse.ArgumentParser:
 
 
 def split_for(model, args: argparse.Namespace) -> GraspDataset:
-    """The ``--split`` of ``--data`` as ``model`` reads it (its crop and map scale, RGB-D for
-    a teacher with depth)."""
+    """The ``--split`` of ``--data`` as ``model`` reads it (its crop and map scale)."""
     cfg = model.cfg
     data = args.data or default_dataset_dir()
     return GraspDataset(
@@ -42,7 +41,6 @@ def split_for(model, args: argparse.Namespace) -> GraspDataset:
         args.split,
         cfg.crop,
         cfg.map_scale,
-        depth=cfg.depth,
         completed_labels=args.completed_labels,
     )
 

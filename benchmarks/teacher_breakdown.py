@@ -20,35 +20,21 @@ For every sample (clean image, the true text), beside the metric's success of th
   jaw heights in the direction the jaw height is measured, or 0.6 openings along the closing
   line).
 - ``missed_to``: where the other top-1 centres land, as counts: on an object of a seen
-  category, on another object of an unseen one, or off the objects (``table``). With
-  ``--mark CATEGORY ...`` also ``marked``, those on an object of the marked categories, beside
-  ``marked_distractors``, the marked share of the objects other than the target in the same
-  samples' scenes (``--mark-unnamed K SEED``: the K categories that
-  ``train-teacher --unnamed-categories K --seed SEED`` never names).
+  category, on another object of an unseen one, or off the objects (``table``).
 
 Prints JSON (``--out`` also writes it; ``metrics`` holds S, U and H); ``--by-category`` adds
 the per-category rows.
 
-``--gate-with TEACHER`` also multiplies each network's quality map by ``sigmoid`` of that
-teacher's target-mask logits for the same text: with ``--policy teacher-nolang --gate-with
-teacher`` it scores maps the words never touched, placed by the teacher's selection (what a
-language-free grasp path gated by a language-driven mask could reach with this selection).
-
-``--average`` scores the mean of the ``--policy`` teachers' maps as one teacher's (each fed the
-input it reads, RGB or RGB-D, and the same text): an exploratory check, since no policy uses an
-average and the students distil one teacher's [CLS]. A teacher is a policy name or folder, or a
-training checkpoint's JSON (``.cache/runs/RUN/ckpt-019.json``).
-
-``--each-path`` also scores each image path of a two-stream teacher alone (its own maps, with
-the teacher's [CLS]), as ``NAME/rgbd`` (``NAME/rgb0`` for a teacher of two RGB paths) and
-``NAME/rgb``.
+A teacher is a policy name or folder, or a
+training checkpoint's JSON (``.cache/runs/RUN/ckpt-019.json``). Options that served the
+experiments (gating by another teacher's mask, map averages, per-path scores, marked
+categories) run at commit fc18e0a (``docs/experiments/teacher.md``).
 """
 
 from __future__ import annotations
 
 import json
 from collections import defaultdict
-from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -60,28 +46,18 @@ from s2g_bench.data.dataset import GraspDataset, make_loader
 from s2g_bench.grasp.maps import maps_to_image_rects
 from s2g_bench.grasp.metrics import grasp_success, seen_unseen
 from s2g_bench.sim.objects.library import category_info
-from s2g_bench.sim.objects.oddments import ODDMENT
 from s2g_bench.train.policy import load_teacher
-from s2g_bench.train.unnamed_categories import unnamed_categories
 
 
 @torch.no_grad()
-def breakdown(
-    model, ds: GraspDataset, by_category: bool = False, gate=None, marked: frozenset = frozenset()
-) -> dict:
-    """The figures of the module docstring for one teacher on ``ds`` (``gate``: the teacher
-    whose target mask gates its quality, or None; ``marked``: the categories ``--mark``
-    names)."""
+def breakdown(model, ds: GraspDataset, by_category: bool = False) -> dict:
+    """The figures of the module docstring for one teacher on ``ds``."""
     top1 = np.zeros((len(ds), 5), np.float32)
     oracle = top1.copy()
     for batch in make_loader(ds, 32, seed=None):
         idx = batch["index"].numpy()
         tokens, mask = model.text_tokens(batch["instructions"])
         maps = model(batch["images"], tokens, mask, image_index=batch["image_index"])["maps"]
-        if gate is not None:
-            g_tokens, g_mask = gate.text_tokens(batch["instructions"])  # the words, always
-            logits = gate(batch["images"], g_tokens, g_mask, image_index=batch["image_index"])
-            maps[:, 0] *= torch.sigmoid(logits["mask"])
         maps = maps.numpy()
         top1[idx] = maps_to_image_rects(maps, model.cfg)
         oracle[idx] = maps_to_image_rects(maps, model.cfg, within=batch["target_masks"].numpy())
@@ -96,8 +72,6 @@ def breakdown(
                 "ok": grasp_success(top1[i], gts),
                 "on": under == s["object"],
                 "landed": _landed(ds, s, under),
-                "on_marked": under != s["object"] and _category(ds, s, under) in marked,
-                "marked_share": _marked_share(ds, s, marked),
                 "oracle": grasp_success(oracle[i], gts),
                 "miss": _miss_causes(top1[i], gts) if under == s["object"] else None,
             }
@@ -113,14 +87,6 @@ def breakdown(
             [r["miss"] for r in mine if r["on"] and not r["ok"]]
         )
         entry["missed_to"] = {k: landed.count(k) for k in ("seen", "unseen", "table")}
-        if "none" in landed:  # datasets with oddments
-            entry["missed_to"]["oddment"] = landed.count("none")
-        if marked:
-            entry["missed_to"]["marked"] = sum(r["on_marked"] for r in mine)
-            entry["missed_to"]["marked_distractors"] = float(
-                np.sum([r["marked_share"][0] for r in mine])
-                / max(1, np.sum([r["marked_share"][1] for r in mine]))
-            )
     result: dict = {"metrics": seen_unseen([r["ok"] for r in rows], splits), "by_split": out}
     if by_category:
         groups: dict[str, list[dict]] = defaultdict(list)
@@ -139,53 +105,6 @@ def breakdown(
     return result
 
 
-class MapAverage:
-    """The mean of ``teachers``' maps, called like one :class:`Teacher` on RGB-D dataset images
-    (each RGB teacher gets the RGB channels back as uint8) or on RGB ones."""
-
-    def __init__(self, teachers: list) -> None:
-        # One token sequence feeds them all, so they must make the same of a text.
-        key = [
-            (t.cfg.crop, t.cfg.height_ratio, t.cfg.use_language, t.cfg.sentence_query)
-            for t in teachers
-        ]
-        if len(set(key)) > 1:
-            raise SystemExit(
-                "--average: the teachers must share crop, jaw height, language and query tokens"
-            )
-        self.teachers = teachers
-        # The first one's config, reading RGB-D when any of them does.
-        self.cfg = replace(teachers[0].cfg, depth=any(t.cfg.depth for t in teachers))
-
-    def text_tokens(self, texts: list[str]) -> tuple[torch.Tensor, torch.Tensor]:
-        return self.teachers[0].text_tokens(texts)
-
-    def __call__(self, images, tokens, mask, image_index=None) -> dict[str, torch.Tensor]:
-        maps = []
-        for t in self.teachers:
-            x = images
-            if not t.cfg.depth and images.shape[1] == 4:
-                x = (images[:, :3] * 255.0).round().to(torch.uint8)  # exactly the stored RGB
-            maps.append(t(x, tokens, mask, image_index=image_index)["maps"])
-        return {"maps": torch.stack(maps).mean(0)}
-
-
-class OnePath:
-    """One image path of a two-stream teacher, called like a :class:`Teacher`: its own maps
-    (path 0 the first, RGB-D with ``depth``; path 1 RGB), with the teacher's [CLS] (one fusion's
-    over both paths, or with ``fusion_per_path`` each path's own half)."""
-
-    def __init__(self, teacher, path: int) -> None:
-        self.teacher, self.path, self.cfg = teacher, path, teacher.cfg
-
-    def text_tokens(self, texts: list[str]) -> tuple[torch.Tensor, torch.Tensor]:
-        return self.teacher.text_tokens(texts)
-
-    def __call__(self, images, tokens, mask, image_index=None) -> dict[str, torch.Tensor]:
-        out = self.teacher(images, tokens, mask, image_index=image_index)
-        return {"maps": out["path_maps"][self.path]}
-
-
 def _category(ds: GraspDataset, sample: dict, under: int) -> str | None:
     """The category of object ``under`` of the sample's scene, None off its objects."""
     objects = ds.scene_objects[sample["scene"]]
@@ -193,19 +112,10 @@ def _category(ds: GraspDataset, sample: dict, under: int) -> str | None:
 
 
 def _landed(ds: GraspDataset, sample: dict, under: int) -> str:
-    """``"seen"`` or ``"unseen"``, the split of the object's category under the centre,
-    ``"none"`` on an oddment (a train scene's object of no category), or ``"table"`` off the
-    scene's objects."""
+    """``"seen"`` or ``"unseen"``, the split of the object's category under the centre, or
+    ``"table"`` off the scene's objects."""
     category = _category(ds, sample, under)
-    if category is None:
-        return "table"
-    return "none" if category == ODDMENT else category_info(category).split
-
-
-def _marked_share(ds: GraspDataset, sample: dict, marked: frozenset) -> tuple[int, int]:
-    """(marked, all) objects of the sample's scene other than its target."""
-    others = [c for k, c in enumerate(ds.scene_objects[sample["scene"]]) if k != sample["object"]]
-    return sum(c in marked for c in others), len(others)
+    return "table" if category is None else category_info(category).split
 
 
 def _miss_causes(pred: np.ndarray, gts: np.ndarray) -> dict:
@@ -247,42 +157,13 @@ def _rate(rows: list[dict], key: str) -> float | None:
 def main() -> None:
     ap = teacher_parser(__doc__)
     ap.add_argument("--by-category", action="store_true", help="add per-category rows")
-    ap.add_argument("--gate-with", default=None, help="a teacher whose target mask gates each")
-    ap.add_argument("--average", action="store_true", help="score the mean of their maps")
-    ap.add_argument("--each-path", action="store_true", help="also each path of two-stream ones")
     ap.add_argument("--out", default=None, help="also write the JSON here")
-    ap.add_argument("--mark", nargs="+", default=[], help="count misses on these categories")
-    ap.add_argument(
-        "--mark-unnamed",
-        nargs=2,
-        type=int,
-        metavar=("K", "SEED"),
-        help="mark the categories train-teacher --unnamed-categories K --seed SEED never names",
-    )
     args = ap.parse_args()
-    marked = set(args.mark)
-    if args.mark_unnamed:
-        marked |= set(unnamed_categories(*args.mark_unnamed))
-    for name in marked:
-        category_info(name)  # an unknown name fails here, naming the known ones
     torch.set_num_threads(args.threads)
-    gate = load_teacher(args.gate_with).eval() if args.gate_with else None
-    if gate is not None and not gate.cfg.mask_head:
-        raise SystemExit(f"--gate-with {args.gate_with}: that teacher has no mask head")
-    result = {"split": args.split, "gate_with": args.gate_with, "marked": sorted(marked)}
-    models = {name: load_teacher(name) for name in args.policy}
-    if args.average:
-        models = {"average": MapAverage(list(models.values()))}
-    if args.each_path:
-        for name, model in list(models.items()):
-            if getattr(model.cfg, "two_stream", False):
-                first = "rgbd" if model.cfg.depth else "rgb0"
-                models[f"{name}/{first}"] = OnePath(model, 0)
-                models[f"{name}/rgb"] = OnePath(model, 1)
-    for name, model in models.items():
-        result[name] = breakdown(
-            model, split_for(model, args), args.by_category, gate, frozenset(marked)
-        )
+    result: dict = {"split": args.split}
+    for name in args.policy:
+        model = load_teacher(name)
+        result[name] = breakdown(model, split_for(model, args), args.by_category)
     text = json.dumps(result, indent=1)
     print(text)
     if args.out:

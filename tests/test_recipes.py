@@ -100,4 +100,5 @@ def test_student_recipe_trains_at_tiny_size(tiny, name):
     recipe = load_recipe(name, "student").config
     assert card["train"]["model"] == recipe["model"] and card["train"]["speech_samples"] == 6
     assert card["recipe"]["name"] == name and "--speech-samples" in card["command"]
+    assert card["loader"] == "s2g_bench.policies.student_policy:load"  # evaluate can load it
     assert any(o.startswith("speech_samples=") for o in card["recipe"]["overrides"])

@@ -4,7 +4,7 @@ The world annotates a part with a few proposals: evenly spaced along a handle or
 closing across the segment (``Builder.grasps_along``), or around a rim, roll or ring at a phase
 drawn per instance, closing radially (``Builder.grasps_around``). A grasp of the part midway
 between two neighbouring proposals holds the object about as often as the proposals do
-(``benchmarks/label_density.py`` executes both on the humanoid), while the metric's IoU > 0.25
+(``benchmarks/label_density.py`` at commit fc18e0a executes both on the humanoid), while the metric's IoU > 0.25
 rule rejects most of those midway grasps. :func:`complete_labels` adds rectangles between
 neighbours so that the labels cover the part. The dataset's stored rectangles stay as they are.
 """
@@ -66,6 +66,7 @@ def _neighbours(rects: np.ndarray, kind: str, centre: np.ndarray | None) -> list
         jaw = opening_direction(rects[0, 2]) @ np.array([[0.0, -1.0], [1.0, 0.0]])
         order = np.argsort(rects[:, :2] @ jaw)
         return list(zip(order[:-1], order[1:], strict=True))
+    assert centre is not None  # "around": _classify returns the ring's centre with it
     polar = np.arctan2(rects[:, 1] - centre[1], rects[:, 0] - centre[0])
     order = np.argsort(polar)
     return [

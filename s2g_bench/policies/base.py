@@ -6,15 +6,15 @@ latencies measured inside :meth:`GraspPolicy.act`. The evaluator (``s2g_bench.be
 the same input to every policy of a run, so they are timed side by side.
 
 A new policy is a subclass of :class:`GraspPolicy` plus a loader
-``load(name: str, folder: Path, card: dict) -> GraspPolicy`` named in
-:mod:`s2g_bench.policies.registry` (or in its card's ``"loader"`` key), reading
-``policies/<name>/card.json``. Keys of the card the benchmark itself reads:
+``load(name: str, folder: Path, card: dict) -> GraspPolicy`` that its card,
+``policies/<name>/card.json``, names (:mod:`s2g_bench.policies.registry`). Keys of the card the
+benchmark itself reads:
 
 ==================  ==========================================================================
 ``kind``            what the policy is (``"cascade"``, ``"text-oracle"``, ``"student"``...)
 ``description``     one line for the report
 ``speech_samples``  speech training samples the policy saw (reported; absent means "n/a")
-``loader``          ``"module:function"``, only for policies the registry does not list
+``loader``          ``"module:function"``, the function that builds the policy
 ==================  ==========================================================================
 
 Latencies, both from the moment ``act`` is called, in milliseconds:
