@@ -27,9 +27,10 @@ from pathlib import Path
 import numpy as np
 import torch
 
+from s2g_bench.sim.catalog import load_categories
 from s2g_bench.speech import acoustics, voices
 from s2g_bench.speech.asr import compound_map, get_transcriber, word_error_rate
-from s2g_bench.speech.commands import load_categories, sample_commands
+from s2g_bench.speech.commands import sample_commands
 from s2g_bench.speech.whisper_encoder import WhisperSpeechEncoder, get_encoder, pool_tokens
 
 

@@ -45,7 +45,7 @@ from teacher_args import split_for, teacher_parser
 from s2g_bench.data.dataset import GraspDataset, make_loader
 from s2g_bench.grasp.maps import maps_to_image_rects
 from s2g_bench.grasp.metrics import grasp_success, seen_unseen
-from s2g_bench.sim.objects.library import category_info
+from s2g_bench.sim.catalog import category_info
 from s2g_bench.train.policy import load_teacher
 
 

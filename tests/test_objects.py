@@ -15,6 +15,7 @@ import pytest
 from s2g_bench.errors import ConfigError, UnknownObjectError
 from s2g_bench.paths import asset_path
 from s2g_bench.sim.objects import (
+    Category,
     GraspAnnotation,
     ObjectInstance,
     add_to_spec,
@@ -50,6 +51,17 @@ def test_metadata_and_generators_agree():
         assert info.display_name and info.display_name == info.display_name.lower()
         assert set(info.grasp_parts) <= set(info.parts)
         assert info["display_name"] == info.display_name and info.get("missing", 7) == 7
+        assert list(info.keys()) == list(raw["categories"][0])  # the JSON's order
+        assert set(info.keys()) == set(info.__dataclass_fields__)
+
+
+def test_one_record_for_the_library_and_the_speech_grammar():
+    """A category made by hand (the grammar's tests) is the same record with defaults."""
+    mug = Category("mug", "mug", ("coffee mug", "mug"), ("handle",))
+    assert mug.parts == ("handle",) and mug.split == "seen" and mug.phrases == ("mug", "coffee mug")
+    assert mug.spoken_names == mug.phrases
+    assert load_categories() is load_categories()  # read once
+    assert category_info("mug") in load_categories()
 
 
 def test_spoken_names_are_unambiguous():

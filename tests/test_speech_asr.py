@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 from s2g_bench.errors import AssetError, AudioError, ConfigError
+from s2g_bench.sim.catalog import Category, load_categories
 from s2g_bench.speech.asr import compound_map, get_transcriber, normalize_text, word_error_rate
-from s2g_bench.speech.commands import Category, load_categories
 from s2g_bench.speech.speak import speak_command
 
 FALLBACK = [

@@ -4,11 +4,10 @@ import numpy as np
 import pytest
 
 from s2g_bench.errors import AssetError, ConfigError
+from s2g_bench.sim.catalog import Category, load_categories
 from s2g_bench.speech.commands import (
     TEMPLATES,
-    Category,
     jsgf_grammar,
-    load_categories,
     sample_command,
     sample_commands,
     vocabulary,

@@ -334,7 +334,8 @@ def test_speed_perturbation_changes_length_and_repeats():
 def test_category_vocabulary_says_each_category_with_its_own_parts():
     import re
 
-    from s2g_bench.speech.commands import load_categories, spoken
+    from s2g_bench.sim.catalog import load_categories
+    from s2g_bench.speech.commands import spoken
     from s2g_bench.student.vocabulary import category_speech
 
     cats = load_categories()

@@ -101,7 +101,8 @@ class _Phraser:
     """Instructions for a (category, part) from the speech grammar's templates."""
 
     def __init__(self) -> None:
-        from s2g_bench.speech.commands import TEMPLATES, load_categories
+        from s2g_bench.sim.catalog import load_categories
+        from s2g_bench.speech.commands import TEMPLATES
 
         self.templates = TEMPLATES
         self.categories = {c.name: c for c in load_categories()}

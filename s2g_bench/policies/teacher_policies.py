@@ -121,8 +121,8 @@ def load(name: str, folder: Path, card: dict[str, Any]) -> TeacherPolicy:
     if kind == "text-oracle":
         return TeacherPolicy(name, card, _teacher(detector))
     if kind == "cascade":
+        from s2g_bench.sim.catalog import load_categories
         from s2g_bench.speech.asr import get_transcriber
-        from s2g_bench.speech.commands import load_categories
 
         asr = get_transcriber(str(card.get("asr")), load_categories())
         return TeacherPolicy(name, card, _teacher(detector), asr)

@@ -23,7 +23,8 @@ from typing import Protocol
 import numpy as np
 
 from s2g_bench.errors import ConfigError
-from s2g_bench.speech.commands import Category, vocabulary, words
+from s2g_bench.sim.catalog import Category
+from s2g_bench.speech.commands import vocabulary, words
 
 ASR_NAMES = ("whisper", "whisper_noprompt", "pocketsphinx", "pocketsphinx_lm")
 

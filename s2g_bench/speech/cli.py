@@ -19,7 +19,7 @@ from s2g_bench.errors import S2GError
 
 def _categories() -> list | None:
     from s2g_bench.errors import AssetError
-    from s2g_bench.speech.commands import load_categories
+    from s2g_bench.sim.catalog import load_categories
 
     try:
         return load_categories()

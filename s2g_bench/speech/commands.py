@@ -6,24 +6,21 @@ their display name or a synonym, parts by the category's ``grasp_parts``. The te
 two sets: ``train`` phrasings, used to make training data, and ``heldout`` phrasings, kept for
 evaluating generalisation to wordings a policy has never heard.
 
-The categories come from ``assets/objects/categories.json`` (schema
-``{"version": 1, "categories": [{"name", "display_name", "synonyms", "parts", "grasp_parts",
-"split"}, ...]}``); :func:`load_categories` reads it, or pass a list of :class:`Category`.
+The categories are the object library's (:func:`~s2g_bench.sim.catalog.load_categories`
+reads ``assets/objects/categories.json``), or any list of :class:`~s2g_bench.sim.catalog.Category`.
 """
 
 from __future__ import annotations
 
-import json
 import re
 from collections.abc import Sequence
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Literal
 
 import numpy as np
 
 from s2g_bench.errors import ConfigError
-from s2g_bench.paths import asset_path
+from s2g_bench.sim.catalog import Category
 
 Phrasing = Literal["train", "heldout"]
 
@@ -45,22 +42,6 @@ TEMPLATES: dict[Phrasing, dict[str, tuple[str, ...]]] = {
         "sequence": ("first grab the {obj} and after that the {obj2}",),
     },
 }
-
-
-@dataclass(frozen=True)
-class Category:
-    """The speech-relevant part of an object category (see ``categories.json``)."""
-
-    name: str  # identifier, e.g. "teddy_bear"
-    display_name: str  # "teddy bear"
-    synonyms: tuple[str, ...] = ()
-    grasp_parts: tuple[str, ...] = ()
-    split: str = "seen"  # "seen" | "unseen" object split
-
-    @property
-    def phrases(self) -> tuple[str, ...]:
-        """Every way to say the object: display name first, then synonyms, no duplicates."""
-        return tuple(dict.fromkeys((self.display_name, *self.synonyms)))
 
 
 def spoken(name: str) -> str:
@@ -87,24 +68,6 @@ class Command:
     targets: tuple[Target, ...]
     template: str  # the template it was made from
     phrasing: Phrasing
-
-
-def load_categories(path: str | Path | None = None) -> list[Category]:
-    """Reads the object library's categories (default ``assets/objects/categories.json``)."""
-    path = Path(path) if path is not None else asset_path("objects", "categories.json")
-    data = json.loads(Path(path).read_text())
-    if not isinstance(data, dict) or "categories" not in data:
-        raise ConfigError(f"{path}: expected an object with a 'categories' list")
-    return [
-        Category(
-            name=c["name"],
-            display_name=c.get("display_name", c["name"].replace("_", " ")),
-            synonyms=tuple(c.get("synonyms", ())),
-            grasp_parts=tuple(c.get("grasp_parts", c.get("parts", ()))),
-            split=c.get("split", "seen"),
-        )
-        for c in data["categories"]
-    ]
 
 
 def _pick(rng: np.random.Generator, items: Sequence[str]) -> str:

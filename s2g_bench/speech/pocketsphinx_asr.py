@@ -23,8 +23,9 @@ from dataclasses import replace
 import numpy as np
 
 from s2g_bench.errors import ConfigError
+from s2g_bench.sim.catalog import Category
 from s2g_bench.speech.audio import SAMPLE_RATE, prepare, to_int16
-from s2g_bench.speech.commands import Category, jsgf_grammar, vocabulary, words
+from s2g_bench.speech.commands import jsgf_grammar, vocabulary, words
 
 DITHER = 16 / 32768  # RMS of the Gaussian dither added before int16 conversion
 

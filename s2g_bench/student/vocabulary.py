@@ -24,7 +24,8 @@ from collections.abc import Sequence
 import numpy as np
 
 from s2g_bench.seeding import stable_seed
-from s2g_bench.speech.commands import TEMPLATES, Category, load_categories, spoken
+from s2g_bench.sim.catalog import Category, load_categories
+from s2g_bench.speech.commands import TEMPLATES, spoken
 
 
 def _object_command(rng: np.random.Generator, name: str) -> str:

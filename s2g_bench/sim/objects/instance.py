@@ -7,9 +7,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from s2g_bench.errors import ConfigError, UnknownObjectError
+from s2g_bench.sim.catalog import MASS_RANGE
 from s2g_bench.sim.objects.primitives import ConvexPiece
 
-MASS_RANGE = (0.020, 0.500)  # kg, every instance
 MIN_FRICTION = 0.7  # sliding friction floor: grasps must hold
 
 
