@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from collections.abc import Iterator
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 import cv2
 import numpy as np
@@ -63,9 +63,11 @@ class GraspDataset(torch.utils.data.Dataset):
         if split not in SPLITS:
             raise ConfigError(f"split must be one of {SPLITS}, got {split!r}")
         self.root, self.split = Path(root), split
-        self.crop, self.map_scale = tuple(crop), map_scale
+        # cast: tuple() of the (top, left, height, width) crop (a list from JSON too) keeps 4 ints
+        self.crop, self.map_scale = cast(tuple[int, int, int, int], tuple(crop)), map_scale
         self.config = load_data_config(root)
-        rgb, masks, self.samples, self.scene_seeds = [], [], [], []
+        rgb, masks, self.samples = [], [], []
+        self.scene_seeds: list[int] = []
         self.object_rects: list[list[np.ndarray]] = []  # [scene][object] -> (K, 5)
         self.object_parts: list[list[list[str]]] = []
         self.scene_objects: list[list[str]] = []

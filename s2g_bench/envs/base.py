@@ -8,7 +8,7 @@ truth and grasp execution.
 from __future__ import annotations
 
 import string
-from typing import Any
+from typing import Any, cast
 
 import gymnasium as gym
 import numpy as np
@@ -16,11 +16,11 @@ from gymnasium import spaces
 
 from s2g_bench.envs.config import EnvConfig, make_config
 from s2g_bench.sim import humanoid
+from s2g_bench.sim.catalog import Split, categories
 from s2g_bench.sim.grasp_exec import GraspExecutor, GraspOutcome
 from s2g_bench.sim.grasp_pose import grasp_from_rectangle, in_image, validate_action
 from s2g_bench.sim.ground_truth import GroundTruth, all_grasps
-from s2g_bench.sim.layout import Layout, Region, sample_layout
-from s2g_bench.sim.objects import categories
+from s2g_bench.sim.layout import Layout, PlacedObject, Region, sample_layout
 from s2g_bench.sim.world import TabletopWorld
 from s2g_bench.speech.speak import pad_to
 
@@ -47,7 +47,7 @@ class TabletopGraspEnv(gym.Env):
         cfg = self.config
         self.world = TabletopWorld(cfg.width, cfg.height, cfg.settle_time)
         self.executor = GraspExecutor(self.world, cfg.hold_time, cfg.lift_threshold)
-        self.categories = categories(cfg.object_split)
+        self.categories = categories(cast(Split, cfg.object_split))  # EnvConfig validated it
         w, h = cfg.width, cfg.height
         self.observation_space = spaces.Dict(
             {
@@ -103,7 +103,7 @@ class TabletopGraspEnv(gym.Env):
         need = self._num_targets(rng)
         count = int(rng.integers(max(lo, need), hi + 1))
         ws = humanoid.WORKSPACE
-        region = Region(tuple(ws.x), tuple(ws.y))
+        region = Region(ws.x, ws.y)
         table = Region((ws.x[0] - 0.10, ws.x[1] + 0.10), (ws.y[0] - 0.10, ws.y[1] + 0.10))
         return sample_layout(rng, self.categories, count, region, table, humanoid.TABLE_HEIGHT)
 
@@ -191,16 +191,21 @@ class TabletopGraspEnv(gym.Env):
             return GraspOutcome(False, "no_surface")
         return self.executor.execute(grasp, target)
 
+    def _objects(self) -> tuple[PlacedObject, ...]:
+        """The loaded layout's objects (``reset`` loads one before anything reads them)."""
+        assert self.world.layout is not None, "reset() the env first"
+        return self.world.layout.objects
+
     def all_ground_truth(self) -> list[tuple[str, GroundTruth]]:
         """``(category, ground truth)`` of every object on the table, in layout order."""
-        objects = self.world.layout.objects
+        objects = self._objects()
         return [(o.category, gt) for o, gt in zip(objects, self._ground_truth, strict=True)]
 
     def _category(self, body_name: str) -> str:
-        return next(o.category for o in self.world.layout.objects if o.name == body_name)
+        return next(o.category for o in self._objects() if o.name == body_name)
 
     def _gt_of(self, body_name: str) -> GroundTruth:
-        index = [o.name for o in self.world.layout.objects].index(body_name)
+        index = [o.name for o in self._objects()].index(body_name)
         return self._ground_truth[index]
 
     def _refresh_ground_truth(self) -> None:
@@ -237,13 +242,13 @@ class TabletopGraspEnv(gym.Env):
             "target_part": self.target_parts[i],
             "target_grasps": gt.rects,
             "target_grasp_parts": gt.parts,
-            "objects": [o.category for o in self.world.layout.objects],
+            "objects": [o.category for o in self._objects()],
             "voice": self.voice,
             "acoustic_condition": self.acoustic_condition,
             "speech_seed": self.speech_seed,
             # Every object's visible ground truth, by category: rects (K, 5) and part names.
             "object_grasps": {
                 o.category: (gt.rects, gt.parts)
-                for o, gt in zip(self.world.layout.objects, self._ground_truth, strict=True)
+                for o, gt in zip(self._objects(), self._ground_truth, strict=True)
             },
         }

@@ -89,8 +89,8 @@ def peak_local_max(
     local = ndimage.maximum_filter(image, size=2 * min_distance + 1, mode="nearest") == image
     rows, cols = np.nonzero(local & (image >= threshold_abs))
     if rows.size == 0:
-        rows, cols = np.unravel_index(np.argmax(image), image.shape)
-        rows, cols = np.atleast_1d(rows), np.atleast_1d(cols)
+        peak = np.unravel_index(np.argmax(image), image.shape)
+        rows, cols = np.atleast_1d(peak[0]), np.atleast_1d(peak[1])
     order = np.lexsort((cols, rows, -image[rows, cols]))[:num_peaks]
     return np.stack([rows[order], cols[order]], axis=1)
 

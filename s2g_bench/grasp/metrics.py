@@ -43,7 +43,7 @@ def _clip(subject: list[np.ndarray], a: np.ndarray, b: np.ndarray) -> list[np.nd
     return out
 
 
-def _area(poly: Sequence[np.ndarray]) -> float:
+def _area(poly: Sequence[np.ndarray] | np.ndarray) -> float:
     if len(poly) < 3:
         return 0.0
     p = np.asarray(poly)
@@ -92,7 +92,9 @@ def harmonic_mean(s: float, u: float) -> float:
     return 2 * s * u / (s + u) if s + u > 0 else 0.0
 
 
-def seen_unseen(successes: Sequence[bool], splits: Sequence[str]) -> dict[str, float | int]:
+def seen_unseen(
+    successes: Sequence[bool] | np.ndarray, splits: Sequence[str]
+) -> dict[str, float | int]:
     """S, U, H and the counts, from per-sample successes and their categories' splits."""
     ok = np.asarray(successes, bool)
     split = np.asarray(splits)

@@ -10,6 +10,8 @@ bottleneck and the student distils.
 
 from __future__ import annotations
 
+from typing import cast
+
 import torch
 from torch import nn
 
@@ -49,7 +51,8 @@ class Fusion(nn.Module):
         """(B, dim) the first token after the first layer's self-attention: the part of the
         fused [CLS] that the image has not yet touched (with one layer, the [CLS] is a function
         of this query and the image alone), from tokens (B, T, dim) and mask (B, T)."""
-        return self.layers[0].attend_text(tokens, ~mask.bool())[:, 0]
+        first = cast(_FusionLayer, self.layers[0])  # ModuleList items are typed as Module
+        return first.attend_text(tokens, ~mask.bool())[:, 0]
 
 
 class _FusionLayer(nn.Module):

@@ -72,7 +72,8 @@ class Decoder(nn.Module):
         """``skips``: the encoder's features above the bottleneck, [H/2, H/4, H/8];
         ``stage_hooks``: one function per stage applied to its output (e.g. a FiLM)."""
         x = bottleneck
-        hooks = stage_hooks or [None] * len(self.smooth)
+        no_hooks: list[Callable[[torch.Tensor], torch.Tensor] | None] = [None] * len(self.smooth)
+        hooks = stage_hooks or no_hooks
         used = skips[len(skips) - len(self.smooth) :]  # the deepest ones, as many as stages
         stages = zip(self.lateral, self.smooth, reversed(used), hooks, strict=True)
         for lateral, smooth, skip, hook in stages:

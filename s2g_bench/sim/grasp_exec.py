@@ -95,7 +95,7 @@ class GraspExecutor:
         for arm in ("left", "right"):
             shoulder = humanoid.shoulder_position(self.world.model, self.world.data, arm)
             dists[arm] = float(np.linalg.norm(point - shoulder))
-        return [a for a in sorted(dists, key=dists.get) if dists[a] <= humanoid.ARM_REACH]
+        return [a for a in sorted(dists, key=dists.__getitem__) if dists[a] <= humanoid.ARM_REACH]
 
     def plan(self, grasp: GraspPose) -> tuple[str, list[np.ndarray], int] | str:
         """Solves IK along pre-grasp -> grasp -> lift, straight lines in 2 cm steps.
@@ -163,6 +163,7 @@ class GraspExecutor:
         """Runs the phases in physics; returns the target's highest lift during the lift."""
         world = self.world
         model, data = world.model, world.data
+        assert model is not None and data is not None  # a grasp runs in a loaded world
         act = humanoid.arm_actuator_ids(model, arm)
         grip = humanoid.gripper_actuator_id(model, arm)
         q_now = data.ctrl[act].copy()

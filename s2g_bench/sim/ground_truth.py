@@ -53,6 +53,7 @@ def object_grasps(
         mask: (H, W) object-index mask from :meth:`TabletopWorld.object_mask`.
         index: Index of the object in the layout.
     """
+    assert world.layout is not None  # the world is loaded (see Args)
     obj = world.layout.objects[index]
     pixels = int(np.count_nonzero(mask == index))
     rot = world.object_rotation(obj.name)
@@ -88,4 +89,5 @@ def object_grasps(
 
 def all_grasps(world: TabletopWorld, camera: PinholeCamera, mask: np.ndarray) -> list[GroundTruth]:
     """:func:`object_grasps` for every object of the layout, in layout order."""
+    assert world.layout is not None  # the world is loaded
     return [object_grasps(world, camera, mask, i) for i in range(len(world.layout.objects))]

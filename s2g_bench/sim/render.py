@@ -157,6 +157,7 @@ class OffscreenRenderer:
         rgb = np.empty((self.height, self.width, 3), np.uint8)
         raw = np.empty((self.height, self.width), np.float32)
         mujoco.mjr_readPixels(rgb, raw, self._rect, self._con)
+        assert self._model is not None  # _update raised otherwise
         extent = self._model.stat.extent
         near = np.float64(self._model.vis.map.znear * extent)
         far = np.float64(self._model.vis.map.zfar * extent)
@@ -171,6 +172,7 @@ class OffscreenRenderer:
         self._update(data, camera, segmentation=True)
         rgb = np.empty((self.height, self.width, 3), np.uint8)
         mujoco.mjr_readPixels(rgb, None, self._rect, self._con)
+        assert self._scene is not None  # _update raised otherwise
         seg = rgb.astype(np.int32)
         seg = seg[..., 0] + (seg[..., 1] << 8) + (seg[..., 2] << 16)
         lut = np.full(self._scene.ngeom + 2, -1, np.int32)

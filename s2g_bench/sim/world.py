@@ -68,10 +68,16 @@ class TabletopWorld:
         self.step_for(self.settle_time)
         self.rest_z = {name: float(self.data.xpos[b, 2]) for name, b in self.object_bodies.items()}
 
+    def _loaded(self) -> tuple[mujoco.MjModel, mujoco.MjData]:
+        """The compiled model and its data; :meth:`load` must have been called."""
+        assert self.model is not None and self.data is not None, "TabletopWorld.load first"
+        return self.model, self.data
+
     # --- physics --------------------------------------------------------------------------
     @property
     def timestep(self) -> float:
-        return float(self.model.opt.timestep)
+        model, _ = self._loaded()
+        return float(model.opt.timestep)
 
     def step_for(self, seconds: float) -> None:
         """Advances physics by ``seconds`` with the current controls."""
@@ -84,34 +90,39 @@ class TabletopWorld:
 
     def park(self, name: str, slot: int) -> None:
         """Moves an object off the table onto the floor behind the robot, at rest."""
+        model, data = self._loaded()
         body = self.object_bodies[name]
-        joint = self.model.body_jntadr[body]
-        qadr, vadr = self.model.jnt_qposadr[joint], self.model.jnt_dofadr[joint]
-        self.data.qpos[qadr : qadr + 7] = [-1.0, -1.0 + 0.4 * slot, _PARK_Z, 1, 0, 0, 0]
-        self.data.qvel[vadr : vadr + 6] = 0.0
-        mujoco.mj_forward(self.model, self.data)
+        joint = model.body_jntadr[body]
+        qadr, vadr = model.jnt_qposadr[joint], model.jnt_dofadr[joint]
+        data.qpos[qadr : qadr + 7] = [-1.0, -1.0 + 0.4 * slot, _PARK_Z, 1, 0, 0, 0]
+        data.qvel[vadr : vadr + 6] = 0.0
+        mujoco.mj_forward(model, data)
 
     # --- queries --------------------------------------------------------------------------
     def object_position(self, name: str) -> np.ndarray:
         """(3,) world position of an object's frame, metres."""
-        return self.data.xpos[self.object_bodies[name]].copy()
+        _, data = self._loaded()
+        return data.xpos[self.object_bodies[name]].copy()
 
     def object_rotation(self, name: str) -> np.ndarray:
         """(3, 3) world rotation of an object's frame."""
-        return self.data.xmat[self.object_bodies[name]].reshape(3, 3).copy()
+        _, data = self._loaded()
+        return data.xmat[self.object_bodies[name]].reshape(3, 3).copy()
 
     def lift_height(self, name: str) -> float:
         """How far an object is above where it came to rest after the reset, metres."""
-        return float(self.data.xpos[self.object_bodies[name], 2]) - self.rest_z[name]
+        _, data = self._loaded()
+        return float(data.xpos[self.object_bodies[name], 2]) - self.rest_z[name]
 
     def touching_hand(self, name: str, arm: str) -> bool:
         """Whether an object touches the given hand's fingers or palm."""
+        model, data = self._loaded()
         body = self.object_bodies[name]
-        hand_bodies = humanoid.hand_body_ids(self.model, arm)
-        for i in range(self.data.ncon):
-            con = self.data.contact[i]
-            b1 = self.model.geom_bodyid[con.geom1]
-            b2 = self.model.geom_bodyid[con.geom2]
+        hand_bodies = humanoid.hand_body_ids(model, arm)
+        for i in range(data.ncon):
+            con = data.contact[i]
+            b1 = model.geom_bodyid[con.geom1]
+            b2 = model.geom_bodyid[con.geom2]
             if (b1 == body and b2 in hand_bodies) or (b2 == body and b1 in hand_bodies):
                 return True
         return False

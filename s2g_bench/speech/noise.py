@@ -15,6 +15,8 @@ once and cached.
 
 from __future__ import annotations
 
+from typing import cast
+
 import numpy as np
 
 from s2g_bench.speech.audio import SAMPLE_RATE, resample
@@ -103,7 +105,8 @@ def babble(rng: np.random.Generator, n: int, rirs: np.ndarray, talkers: int = 24
     groups = np.zeros((len(rirs), n), dtype=np.float64)
     for i in range(talkers):  # talkers at one position share one convolution
         groups[i % len(rirs)] += talker(rng, n) * rng.uniform(0.6, 1.0)
-    mix = sum(fftconvolve(g, h)[:n] for g, h in zip(groups, rirs, strict=True))
+    # cast: sum's start value 0 types the result as ``ndarray | int``; there is at least one rir.
+    mix = cast(np.ndarray, sum(fftconvolve(g, h)[:n] for g, h in zip(groups, rirs, strict=True)))
     return (mix / max(float(np.std(mix)), 1e-12)).astype(np.float32)
 
 

@@ -71,7 +71,7 @@ def _layout(
             break
     else:
         talker = _inside(rng, size, 0.3, (1.2, 1.8))
-    others = []
+    others: list[np.ndarray] = []
     while len(others) < N_OTHER:
         p = _inside(rng, size, 0.3, (0.8, 1.8))
         if np.linalg.norm(p - mic) > 1.0:

@@ -78,6 +78,8 @@ class _Block(nn.Module):
 class WhisperEncoder(nn.Module):
     """Whisper tiny.en's audio encoder: (B, 80, T) log-mel -> (B, ceil(T / 2), 384)."""
 
+    positions: torch.Tensor  # a buffer (register_buffer), not a parameter
+
     def __init__(self) -> None:
         super().__init__()
         self.conv1 = nn.Conv1d(N_MELS, WIDTH, 3, padding=1)
@@ -144,6 +146,8 @@ class WhisperSpeechEncoder(nn.Module):
         pad_seconds: zero features appended after the speech before encoding (0 = real length,
             30 reproduces faster-whisper's full window).
     """
+
+    filters: torch.Tensor  # a buffer (register_buffer), not a parameter
 
     def __init__(self, k: int = 8, pad_seconds: float = 1.0) -> None:
         super().__init__()

@@ -24,6 +24,7 @@ import torch
 from torch.nn import functional as F
 
 from s2g_bench.data.dataset import GraspDataset
+from s2g_bench.models.teacher import Teacher
 from s2g_bench.student.evaluate import sample_tokens, student_outputs
 from s2g_bench.student.kd import teacher_cls_table
 from s2g_bench.student.model import Student
@@ -44,7 +45,7 @@ def shuffled_order(keys: Sequence[str], seed: int = 0) -> np.ndarray:
 
 
 def teacher_margin(
-    teacher: torch.nn.Module,
+    teacher: Teacher,
     ds: GraspDataset,
     t_cls: torch.Tensor,
     order: np.ndarray,
@@ -100,7 +101,7 @@ def _cos(a: np.ndarray, b: torch.Tensor) -> np.ndarray:
 
 def diagnose(
     student: Student,
-    teacher: torch.nn.Module,
+    teacher: Teacher,
     ds: GraspDataset,
     out: Path,
     voices: Sequence[str] = (),
@@ -153,7 +154,7 @@ def diagnose(
         if (splits == name).any()
     }
 
-    grid: dict[str, dict[str, dict[str, float]]] = {}
+    grid: dict[str, dict[str, dict[str, Any]]] = {}
     sub = GraspDataset(ds.root, ds.split, ds.crop, ds.map_scale, grid_limit)
     for voice in voices:
         for condition in conditions:
@@ -218,7 +219,8 @@ def _plots(
     for k, (name, color) in enumerate(
         [("teacher", "tab:green"), ("unprojected", "gray"), ("projected", "tab:blue")]
     ):
-        ax.scatter(*emb[k * n : (k + 1) * n].T, s=5, color=color, label=name, alpha=0.6)
+        xy = emb[k * n : (k + 1) * n]
+        ax.scatter(xy[:, 0], xy[:, 1], s=5, color=color, label=name, alpha=0.6)
     ax.legend()
     ax.set_xticks([])
     ax.set_yticks([])

@@ -17,6 +17,7 @@ from torch.nn import functional as F
 from s2g_bench.data.dataset import GraspDataset, make_loader
 
 if TYPE_CHECKING:
+    from s2g_bench.models.teacher import Teacher
     from s2g_bench.student.train import StudentTrainConfig
 
 
@@ -29,7 +30,7 @@ def kd_lambda(step: int, total: int, weight: float, hold: float) -> float:
 
 
 @torch.no_grad()
-def teacher_query(teacher: torch.nn.Module, texts: list[str], batch: int = 256) -> torch.Tensor:
+def teacher_query(teacher: Teacher, texts: list[str], batch: int = 256) -> torch.Tensor:
     """(len(texts), ``cls_dim``) the image-free [CLS] query of each text (no image needed)."""
     out = [
         teacher.text_query(*teacher.text_tokens(texts[i : i + batch]))
@@ -46,7 +47,7 @@ def query_loss(student_query: torch.Tensor, teacher_query: torch.Tensor) -> torc
 
 @torch.no_grad()
 def teacher_cls(
-    teacher: torch.nn.Module,
+    teacher: Teacher,
     images: torch.Tensor,
     texts: list[str],
     image_index: torch.Tensor | None = None,
@@ -60,7 +61,7 @@ def teacher_cls(
 
 
 def teacher_cls_table(
-    teacher: torch.nn.Module,
+    teacher: Teacher,
     ds: GraspDataset,
     progress: bool = False,
     texts: list[str] | None = None,
@@ -102,7 +103,7 @@ class TeacherTargets:
     def __init__(
         self,
         cfg: StudentTrainConfig,
-        teacher: torch.nn.Module,
+        teacher: Teacher,
         train: GraspDataset,
         vocab_texts: list[str],
         progress: bool = True,
@@ -140,5 +141,6 @@ def kd_loss(
     kd = (1.0 - F.cosine_similarity(cls, target_cls, dim=-1)).mean()
     if query is None:
         return kd, None
+    assert target_query is not None, "a query needs its target"
     q_kd = query_loss(query, target_query)
     return kd + query_weight * q_kd, q_kd

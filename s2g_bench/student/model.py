@@ -24,6 +24,7 @@ Typical use::
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass
+from typing import cast
 
 import numpy as np
 import torch
@@ -124,8 +125,9 @@ class Projector(nn.Module):
         self.mixers = nn.ModuleList(TokenMixer(dim, tokens) for _ in range(mixing))
         self.norm = nn.LayerNorm(dim)
         self.mlp = nn.Sequential(nn.Linear(dim, hidden), nn.GELU(), nn.Linear(hidden, dim))
-        nn.init.zeros_(self.mlp[-1].weight)
-        nn.init.zeros_(self.mlp[-1].bias)
+        last = cast(nn.Linear, self.mlp[-1])  # Sequential items are typed as Module
+        nn.init.zeros_(last.weight)
+        nn.init.zeros_(last.bias)
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         for mixer in self.mixers:
@@ -140,10 +142,9 @@ class Student(Teacher):
         super().__init__(teacher_cfg)
         self.student_cfg = cfg = cfg or StudentConfig()
         if cfg.use_dwt:
-            stem = self.encoder.stages[0][0]
-            self.encoder.stages[0][0] = nn.Conv2d(
-                3 * len(KEPT), stem.out_channels, 3, 1, 1, bias=False
-            )
+            first = cast(nn.Sequential, self.encoder.stages[0])  # conv_bn: Conv2d, BN, ReLU
+            stem = cast(nn.Conv2d, first[0])
+            first[0] = nn.Conv2d(3 * len(KEPT), stem.out_channels, 3, 1, 1, bias=False)
         self.projector = Projector(
             TOKEN_DIM, cfg.projector_hidden, cfg.projector_mixing, cfg.k_utter + 1
         )

@@ -44,7 +44,8 @@ def ensure_speech(
 
     from s2g_bench.speech import voices as voice_bank
 
-    jobs = [(s, v) for v in (voices or [None]) for s in samples]
+    chosen: Sequence[str | None] = voices or [None]  # None: each sample's own voice
+    jobs = [(s, v) for v in chosen for s in samples]
     for s, v in tqdm(jobs, desc="speech", disable=not progress, mininterval=5):
         ref = s["speech"]
         voice_bank.synthesize(ref["text"], v or ref["voice"], seed=ref["seed"])

@@ -271,7 +271,7 @@ def train_student(cfg: StudentTrainConfig, progress: bool = True) -> Path:
     targets = TeacherTargets(cfg, teacher, train, vocab_texts, progress)
     del teacher  # only the tables are kept
     setup_seconds = time.time() - t_setup
-    steps_per_epoch = len(list(make_loader(train, cfg.batch_size, 0).batch_sampler))
+    steps_per_epoch = len(make_loader(train, cfg.batch_size, 0))  # its batch_sampler's length
     total = steps_per_epoch * cfg.epochs
     for epoch in range(start, cfg.epochs):
         student.train()
@@ -313,4 +313,6 @@ def train_student(cfg: StudentTrainConfig, progress: bool = True) -> Path:
         last = save_checkpoint(
             out, epoch, student, optimizer, {"train_config": cfg.to_json(), "history": history}
         )
+    if last is None:
+        raise ConfigError(f"{out}: no epoch was trained")  # unreachable with epochs >= 1
     return last

@@ -42,6 +42,7 @@ def predict_split(
     loader = make_loader(ds, batch_size, seed=None)
     if indices is not None:
         keep = set(indices)
+        assert loader.batch_sampler is not None  # make_loader always passes one
         batches = [[i for i in b if i in keep] for b in loader.batch_sampler]
         loader = torch.utils.data.DataLoader(
             ds, batch_sampler=[b for b in batches if b], collate_fn=collate

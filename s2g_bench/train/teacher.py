@@ -205,7 +205,7 @@ def train_teacher(cfg: TrainConfig, progress: bool = True) -> Path:
         for split, limit in (("train", cfg.train_limit), ("val", cfg.val_limit))
     )
     model.text_tokens(sorted({s["instruction"] for s in train.samples + val.samples}))  # warm cache
-    steps_per_epoch = len(list(make_loader(train, cfg.batch_size, 0).batch_sampler))
+    steps_per_epoch = len(make_loader(train, cfg.batch_size, 0))  # its batch_sampler's length
     total = steps_per_epoch * cfg.epochs
     last = latest_checkpoint(out)
     for epoch in range(start, cfg.epochs):

@@ -247,7 +247,7 @@ def _measure(
     centers = np.column_stack([xy[ok], cz[ok]])
     hlo, hhi = line_intervals(stack, centers, axes)
     spans = []
-    for j, i in enumerate(ok):
+    for j, i in enumerate(ok.tolist()):
         span = closing_span(merged(hlo[j], hhi[j]))
         on_part = span is not None and merged(
             np.maximum(hlo[j], span[0]), np.minimum(hhi[j], span[1]), part_mask[i]
@@ -282,7 +282,9 @@ def _measure(
     out = []
     for k, (j, c, w) in enumerate(index):
         i = ok[j]
-        top_z = float(part_top[k, 0] if spans[j][2] else part_top[k, 1:3].max())
+        span = spans[j]
+        assert span is not None  # index holds only the candidates with a span
+        top_z = float(part_top[k, 0] if span[2] else part_top[k, 1:3].max())
         jaw_top, palm_top = obj_top[k, 3:].max(), obj_top[k, :3].max()
         feasible = (
             WIDTH_RANGE[0] <= w <= WIDTH_RANGE[1]

@@ -85,8 +85,8 @@ def tapered_bar(
 
 
 def lying_hull(
-    xs: Sequence[float],
-    radii: Sequence[float],
+    xs: Sequence[float] | np.ndarray,
+    radii: Sequence[float] | np.ndarray,
     axis_z: float,
     *,
     y: float = 0.0,
@@ -104,7 +104,7 @@ def lying_hull(
 
 
 def lying_path(
-    points: np.ndarray, radii: Sequence[float], axis_z: float, n: int = 9
+    points: np.ndarray, radii: Sequence[float] | np.ndarray, axis_z: float, n: int = 9
 ) -> list[ConvexPiece]:
     """A bent lying tube through horizontal ``points`` (K, 2): one flat-bottomed hull per
     segment, each ring perpendicular to the path."""

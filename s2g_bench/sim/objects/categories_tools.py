@@ -228,7 +228,7 @@ def scissors(b: Builder) -> None:
         a = s * 0.04
         tip = np.array([lb * np.cos(a), lb * np.sin(a)])
         side = np.array([-np.sin(a), np.cos(a)]) * s
-        outline = [[0, 0], [0, 0.009 * s], tip + 0.002 * side, tip]
+        outline = np.array([[0, 0], [0, 0.009 * s], tip + 0.002 * side, tip])
         pts = np.concatenate(
             [np.column_stack([outline, np.full(4, z)]) for z in (0.0025 * k, 0.0025 * (k + 1))]
         )

@@ -28,7 +28,7 @@ def add_to_spec(
     spec: mujoco.MjSpec,
     instance: ObjectInstance,
     name: str,
-    pos: Sequence[float],
+    pos: Sequence[float] | np.ndarray,
     yaw: float,
 ) -> mujoco.MjsBody:
     """Adds ``instance`` as body ``name`` with a free joint ``f"{name}/freejoint"``.

@@ -103,7 +103,7 @@ def rot_z(a: float) -> np.ndarray:
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
-def frame_z(direction: Sequence[float]) -> np.ndarray:
+def frame_z(direction: Sequence[float] | np.ndarray) -> np.ndarray:
     """A proper rotation whose third column is ``direction`` normalised."""
     zx, zy, zz = (float(c) for c in direction)
     norm = math.sqrt(zx * zx + zy * zy + zz * zz)
@@ -167,7 +167,9 @@ def hull(points: np.ndarray) -> ConvexPiece:
     return _oriented(pts[h.vertices], remap[h.simplices].astype(np.int32))
 
 
-def _apply(points: np.ndarray, rot: np.ndarray | None, pos: Sequence[float]) -> np.ndarray:
+def _apply(
+    points: np.ndarray, rot: np.ndarray | None, pos: Sequence[float] | np.ndarray
+) -> np.ndarray:
     out = points if rot is None else points @ np.asarray(rot).T
     return out + np.asarray(pos, dtype=np.float64)
 
@@ -219,11 +221,11 @@ def rounded_rect_polygon(width: float, height: float, chamfer: float) -> np.ndar
 
 def loft_along(
     polygon: np.ndarray,
-    ts: Sequence[float],
-    scales: Sequence[float],
+    ts: Sequence[float] | np.ndarray,
+    scales: Sequence[float] | np.ndarray,
     *,
     rot: np.ndarray | None = None,
-    pos: Sequence[float] = (0.0, 0.0, 0.0),
+    pos: Sequence[float] | np.ndarray = (0.0, 0.0, 0.0),
 ) -> ConvexPiece:
     """Rings ``(s * polygon, t)`` in a local (a, b, t) frame mapped by ``rot`` and ``pos``.
 
