@@ -22,12 +22,15 @@ from __future__ import annotations
 import math
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from s2g_bench.errors import ConfigError
 from s2g_bench.io import json_array, read_json_array, sha256, write_json, write_npz
+
+if TYPE_CHECKING:
+    from s2g_bench.speech.commands import Phrasing
 
 SPLITS = ("train", "val", "test")
 _SPLIT_ID = {"train": 0, "val": 1, "test": 2}
@@ -107,7 +110,9 @@ class _Phraser:
         self.templates = TEMPLATES
         self.categories = {c.name: c for c in load_categories()}
 
-    def __call__(self, category: str, part: str, phrasing: str, rng: np.random.Generator) -> str:
+    def __call__(
+        self, category: str, part: str, phrasing: Phrasing, rng: np.random.Generator
+    ) -> str:
         c = self.categories[category]
         kind = "part" if part else "object"
         options = self.templates[phrasing][kind]
@@ -171,7 +176,9 @@ def make_shard(
     progress: Any = None,
 ) -> dict[str, np.ndarray]:
     """The arrays of one shard: scenes drawn in seed order until ``n`` samples are made."""
-    rgb, depth, mask, seeds, scene_objects, samples = [], [], [], [], [], []
+    rgb, depth, mask, scene_objects = [], [], [], []
+    seeds: list[int] = []
+    samples: list[dict[str, Any]] = []
     rects, rect_scene, rect_object, rect_parts = [], [], [], []
     j = 0
     while len(samples) < n:

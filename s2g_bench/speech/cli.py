@@ -13,11 +13,15 @@ from __future__ import annotations
 import argparse
 import sys
 from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 from s2g_bench.errors import S2GError
 
+if TYPE_CHECKING:
+    from s2g_bench.sim.catalog import Category
 
-def _categories() -> list | None:
+
+def _categories() -> Sequence[Category] | None:
     from s2g_bench.errors import AssetError
     from s2g_bench.sim.catalog import load_categories
 

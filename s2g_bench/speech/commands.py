@@ -95,7 +95,8 @@ def sample_command(
     if not categories:
         raise ConfigError("no categories to make commands from")
     if kind is None:
-        kind = ("object", "part", "sequence")[int(rng.choice(3, p=[0.3, 0.5, 0.2]))]
+        kinds: tuple[Literal["object", "part", "sequence"], ...] = ("object", "part", "sequence")
+        kind = kinds[int(rng.choice(3, p=[0.3, 0.5, 0.2]))]
     if kind == "sequence" and len(categories) < 2:
         kind = "object"
     first = categories[int(rng.integers(len(categories)))]
