@@ -22,11 +22,11 @@ def config_from_dict(cls: type[T], d: dict[str, Any], what: str) -> T:
         ConfigError: ``d`` is not a mapping or names a field ``cls`` does not have.
     """
     if not isinstance(d, dict):
-        raise ConfigError(f"{what} must be a table of fields, got {d!r}")
+        raise ConfigError(f"{what} must be a table, got {d!r}")
     known = [f.name for f in dataclasses.fields(cls)]  # type: ignore[arg-type]
     unknown = sorted(set(d) - set(known))
     if unknown:
-        raise ConfigError(f"{what}: unknown fields {unknown} (allowed: {', '.join(known)})")
+        raise ConfigError(f"{what}: unknown key(s) {unknown}; known: {', '.join(known)}")
     values = {k: tuple(v) if isinstance(v, list) else v for k, v in d.items()}
     try:
         return cls(**values)

@@ -34,6 +34,7 @@ from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
+from s2g_bench.configs import config_from_dict
 from s2g_bench.errors import ConfigError, UnknownObjectError
 from s2g_bench.paths import tasks_dir
 
@@ -200,17 +201,6 @@ def list_suites() -> tuple[str, ...]:
     return tuple(sorted(p.stem for p in tasks_dir().glob("*.toml")))
 
 
-def _section(cls: type, data: Any, where: str) -> Any:
-    if not isinstance(data, dict):
-        raise ConfigError(f"{where} must be a table, got {data!r}")
-    unknown = set(data) - set(cls.__dataclass_fields__)
-    if unknown:
-        raise ConfigError(
-            f"{where}: unknown key(s) {sorted(unknown)}; known: {sorted(cls.__dataclass_fields__)}"
-        )
-    return cls(**{k: tuple(v) if isinstance(v, list) else v for k, v in data.items()})
-
-
 def parse_suite(data: dict[str, Any], where: str = "suite") -> Suite:
     """A :class:`Suite` from a parsed TOML table (raises :class:`ConfigError` on bad keys)."""
     unknown = set(data) - _TOP_KEYS
@@ -229,7 +219,7 @@ def parse_suite(data: dict[str, Any], where: str = "suite") -> Suite:
         )
     else:
         conditions = tuple(
-            _section(Condition, c, f"{where}: condition") for c in data["conditions"]
+            config_from_dict(Condition, c, f"{where}: condition") for c in data["conditions"]
         )
     return Suite(
         name=str(data.get("name", where)),
@@ -238,8 +228,12 @@ def parse_suite(data: dict[str, Any], where: str = "suite") -> Suite:
         reruns=int(data.get("reruns", 1)),
         policies=tuple(data.get("policies", ())),
         conditions=conditions,
-        detection=_section(DetectionConfig, data.get("detection", {}), f"{where}: [detection]"),
-        execution=_section(ExecutionConfig, data.get("execution", {}), f"{where}: [execution]"),
+        detection=config_from_dict(
+            DetectionConfig, data.get("detection", {}), f"{where}: [detection]"
+        ),
+        execution=config_from_dict(
+            ExecutionConfig, data.get("execution", {}), f"{where}: [execution]"
+        ),
     )
 
 
