@@ -185,8 +185,8 @@ def test_parallel_equals_serial(serial_run, tmp_path):
 
 def test_unavailable_policy_fails_before_any_work(tmp_path, monkeypatch):
     monkeypatch.setattr(registry, "policies_dir", lambda: tmp_path / "policies")
-    suite = parse_suite({**TINY, "policies": ["speech2grasp"]})
     with pytest.raises(S2GError, match="unknown policy .speech2grasp."):
+        suite = parse_suite({**TINY, "policies": ["speech2grasp"]})
         evaluate_suite(suite, tmp_path / "out", workers=2, progress=False)
     assert not (tmp_path / "out" / "results.json").exists()
 
