@@ -57,4 +57,4 @@ class PolicyRecorder(RerunRecorder):
     def release(self) -> None:
         """Ends the recording and stops the env's trajectory sampling; the env stays open."""
         self._finish()
-        self.env.unwrapped.executor.record_every = 0
+        self.base.executor.record_every = 0

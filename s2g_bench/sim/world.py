@@ -68,7 +68,7 @@ class TabletopWorld:
         self.step_for(self.settle_time)
         self.rest_z = {name: float(self.data.xpos[b, 2]) for name, b in self.object_bodies.items()}
 
-    def _loaded(self) -> tuple[mujoco.MjModel, mujoco.MjData]:
+    def loaded(self) -> tuple[mujoco.MjModel, mujoco.MjData]:
         """The compiled model and its data; :meth:`load` must have been called."""
         assert self.model is not None and self.data is not None, "TabletopWorld.load first"
         return self.model, self.data
@@ -76,7 +76,7 @@ class TabletopWorld:
     # --- physics --------------------------------------------------------------------------
     @property
     def timestep(self) -> float:
-        model, _ = self._loaded()
+        model, _ = self.loaded()
         return float(model.opt.timestep)
 
     def step_for(self, seconds: float) -> None:
@@ -90,7 +90,7 @@ class TabletopWorld:
 
     def park(self, name: str, slot: int) -> None:
         """Moves an object off the table onto the floor behind the robot, at rest."""
-        model, data = self._loaded()
+        model, data = self.loaded()
         body = self.object_bodies[name]
         joint = model.body_jntadr[body]
         qadr, vadr = model.jnt_qposadr[joint], model.jnt_dofadr[joint]
@@ -101,22 +101,22 @@ class TabletopWorld:
     # --- queries --------------------------------------------------------------------------
     def object_position(self, name: str) -> np.ndarray:
         """(3,) world position of an object's frame, metres."""
-        _, data = self._loaded()
+        _, data = self.loaded()
         return data.xpos[self.object_bodies[name]].copy()
 
     def object_rotation(self, name: str) -> np.ndarray:
         """(3, 3) world rotation of an object's frame."""
-        _, data = self._loaded()
+        _, data = self.loaded()
         return data.xmat[self.object_bodies[name]].reshape(3, 3).copy()
 
     def lift_height(self, name: str) -> float:
         """How far an object is above where it came to rest after the reset, metres."""
-        _, data = self._loaded()
+        _, data = self.loaded()
         return float(data.xpos[self.object_bodies[name], 2]) - self.rest_z[name]
 
     def touching_hand(self, name: str, arm: str) -> bool:
         """Whether an object touches the given hand's fingers or palm."""
-        model, data = self._loaded()
+        model, data = self.loaded()
         body = self.object_bodies[name]
         hand_bodies = humanoid.hand_body_ids(model, arm)
         for i in range(data.ncon):

@@ -9,7 +9,7 @@ robot's and objects' meshes, posed over ``sim_time``), ``world/grasp/waypoints``
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any, cast
 
 import gymnasium as gym
 import mujoco
@@ -17,6 +17,9 @@ import numpy as np
 
 from s2g_bench.grasp import rectangle
 from s2g_bench.viz.scene_meshes import body_meshes
+
+if TYPE_CHECKING:
+    from s2g_bench.envs.base import TabletopGraspEnv
 
 
 def _require_rerun():
@@ -50,16 +53,21 @@ class RerunRecorder(gym.Wrapper):
         self.trajectory_every = trajectory_every
         self.episode = -1
         self.paths: list[Path] = []
-        self._rec = None
+        self._rec: Any = None  # rerun's RecordingStream of the episode in progress
         self._step = 0
         self._sim_time = 0.0
-        self._scratch: mujoco.MjData | None = None
+        self._scratch: Any = None  # mujoco.MjData for kinematics of logged states
+
+    @property
+    def base(self) -> TabletopGraspEnv:
+        """The wrapped S2G env itself (its world, executor and targets)."""
+        return cast("TabletopGraspEnv", self.env.unwrapped)
 
     # --- episode life cycle -----------------------------------------------------------------
     def reset(self, **kwargs: Any):
         self._finish()
         obs, info = self.env.reset(**kwargs)
-        base = self.env.unwrapped
+        base = self.base
         base.executor.record_every = self.trajectory_every
         self.episode += 1
         path = self.out_dir / f"episode_{self.episode:04d}.rrd"
@@ -69,11 +77,11 @@ class RerunRecorder(gym.Wrapper):
         self._step, self._sim_time = 0, 0.0
         self._scratch = mujoco.MjData(base.world.model)
         self._log_static(base)
-        self._log_frame(obs, info, base.world.data.qpos)
+        self._log_frame(obs, info, base.world.loaded()[1].qpos)
         return obs, info
 
     def step(self, action):
-        base = self.env.unwrapped
+        base = self.base
         obs_before_t = self._sim_time
         obs, reward, terminated, truncated, info = self.env.step(action)
         rr, rec = self.rr, self._rec
@@ -104,7 +112,7 @@ class RerunRecorder(gym.Wrapper):
         )
         rec.log("outcome", rr.TextDocument(text))
         self._step += 1
-        self._log_frame(obs, info, base.world.data.qpos)
+        self._log_frame(obs, info, base.world.loaded()[1].qpos)
         if terminated or truncated:
             self._finish()
         return obs, reward, terminated, truncated, info
@@ -149,7 +157,7 @@ class RerunRecorder(gym.Wrapper):
 
     def _log_frame(self, obs: dict, info: dict, qpos: np.ndarray) -> None:
         rr, rec = self.rr, self._rec
-        base = self.env.unwrapped
+        base = self.base
         rec.set_time("step", sequence=self._step)
         rec.set_time("sim_time", duration=self._sim_time)
         rec.log("camera/rgb", rr.Image(obs["rgb"]))
