@@ -160,3 +160,18 @@ def test_students_grasp_from_speech(name):
     np.testing.assert_array_equal(policy.act(PolicyInput(_image(), "x", wave)).rect, out.rect)
     with pytest.raises(ConfigError, match="speech"):
         policy.act(PolicyInput(_image(), "no speech"))
+
+
+def test_each_modality_sees_only_its_inputs():
+    wave = np.zeros(160, np.float32)
+    gts = np.array([[50, 60, 0.3, 20, 10]], np.float32)
+    full = PolicyInput(_image(), "grasp the mug", wave, 8000, gts, ("handle",), "handle", 1, 7)
+    assert full.visible_to("oracle") is full
+    for modality in ("text", "speech", "none"):
+        seen = full.visible_to(modality)
+        assert seen.image is full.image and (seen.step, seen.seed, seen.sample_rate) == (1, 7, 8000)
+        assert seen.instruction == ("grasp the mug" if modality == "text" else "")
+        assert (seen.speech is wave) == (modality == "speech")
+        assert seen.gt_rects.shape == (0, 5) and seen.gt_parts == () and seen.target_part == ""
+    with pytest.raises(ConfigError, match="modality"):
+        full.visible_to("vision")

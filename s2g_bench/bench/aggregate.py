@@ -18,6 +18,7 @@ import numpy as np
 from s2g_bench.grasp.metrics import success_rates
 
 METRICS = ("detection", "execution")
+FIGURES = ("S", "U", "H", "success", "targets_grasped")  # targets_grasped: execution only
 
 
 def _mean_std(values: Sequence[float]) -> tuple[float, float]:
@@ -38,6 +39,26 @@ def latency_stats(values: Iterable[float | None], prefix: str) -> dict[str, floa
         f"{prefix}_median": round(float(np.median(v)), 3),
         f"{prefix}_p95": round(float(np.percentile(v, 95)), 3),
     }
+
+
+def rerun_figures(metric: str, runs: Sequence[dict]) -> dict[str, float | int]:
+    """S, U, H, success and the counts of one re-run's rows of one (metric, policy, condition),
+    and for execution ``targets_grasped``, the mean share of a command's targets held."""
+    f = success_rates([r["success"] for r in runs], [r["category_split"] for r in runs])
+    if metric == "execution":
+        f["targets_grasped"] = float(
+            np.mean([r["steps_succeeded"] / len(r["target"].split(",")) for r in runs])
+        )
+    return f
+
+
+def over_reruns(per_rerun: Sequence[dict[str, float | int]]) -> dict[str, float]:
+    """Each figure of :data:`FIGURES` the re-runs give: its mean and ``<figure>_std``."""
+    out: dict[str, float] = {}
+    for key in FIGURES:
+        if key in per_rerun[0]:
+            out[key], out[f"{key}_std"] = _mean_std([f[key] for f in per_rerun])
+    return out
 
 
 def _group(rows: Sequence[dict], keys: tuple[str, ...]) -> dict[tuple, list[dict]]:
@@ -63,14 +84,9 @@ def aggregate(rows: Sequence[dict], cards: dict[str, dict] | None = None) -> lis
     for (metric, policy, condition), group in _group(
         rows, ("metric", "policy", "condition")
     ).items():
-        per_rerun = []
-        for _, runs in sorted(_group(group, ("rerun",)).items()):
-            f = success_rates([r["success"] for r in runs], [r["category_split"] for r in runs])
-            if metric == "execution":
-                f["targets_grasped"] = float(
-                    np.mean([r["steps_succeeded"] / len(r["target"].split(",")) for r in runs])
-                )
-            per_rerun.append(f)
+        per_rerun = [
+            rerun_figures(metric, runs) for _, runs in sorted(_group(group, ("rerun",)).items())
+        ]
         first = group[0]
         row: dict[str, Any] = {
             "suite": first["suite"],
@@ -84,9 +100,7 @@ def aggregate(rows: Sequence[dict], cards: dict[str, dict] | None = None) -> lis
             "n_seen": per_rerun[0]["n_seen"],
             "n_unseen": per_rerun[0]["n_unseen"],
         }
-        for key in ("S", "U", "H", "success", "targets_grasped"):
-            if key in per_rerun[0]:
-                row[key], row[f"{key}_std"] = _mean_std([f[key] for f in per_rerun])
+        row.update(over_reruns(per_rerun))
         row.update(latency_stats((r["latency_ms"] for r in group), "latency_ms"))
         row.update(latency_stats((r["cls_latency_ms"] for r in group), "cls_latency_ms"))
         row["speech_samples"] = cards.get(policy, {}).get("speech_samples")

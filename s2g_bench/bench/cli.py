@@ -5,6 +5,7 @@ Examples::
     s2g-bench evaluate --suite quick --out out/quick
     s2g-bench evaluate --suite robustness --voices joe espeak_us_m3 --conditions clean babble
     s2g-bench evaluate --suite paper --policies gt-oracle text-oracle --reruns 2 --workers 2
+    s2g-bench evaluate --suite quick --policy-dir ../my-policy   # the suite's policies + mine
 
 The main job (``s2g-bench main``) is the first of these.
 """
@@ -20,6 +21,9 @@ DEFAULT_OUT = "out"  # git-ignored
 def _cmd_evaluate(args: argparse.Namespace) -> int:
     from s2g_bench.bench.evaluate import evaluate_suite
     from s2g_bench.bench.suites import list_suites, load_suite
+    from s2g_bench.policies.registry import add_policy_dir
+
+    added = [add_policy_dir(folder) for folder in args.policy_dir or ()]
 
     if args.list:
         for name in list_suites():
@@ -35,6 +39,8 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
         items=args.items,
         episodes=args.episodes,
     )
+    if added:  # run beside the suite's (or --policies') own
+        suite = suite.override(policies=[*suite.policies, *added])
     out = Path(args.out or Path(DEFAULT_OUT) / suite.name)
     results = evaluate_suite(suite, out, args.workers, args.record, progress=not args.quiet)
     for row in results["aggregated"]:
@@ -53,6 +59,13 @@ def add_subcommands(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--out", default=None, help=f"output folder (default {DEFAULT_OUT}/SUITE)")
     p.add_argument("--reruns", type=int, default=None, help="re-runs (seeds); default the suite's")
     p.add_argument("--policies", nargs="+", default=None, help="replace the suite's policies")
+    p.add_argument(
+        "--policy-dir",
+        action="append",
+        default=None,
+        metavar="DIR",
+        help="a policy folder (its card.json names its loader), run beside the others; repeatable",
+    )
     p.add_argument(
         "--voices",
         nargs="+",

@@ -12,7 +12,8 @@ number of workers, latencies aside.
 Output, in ``out/``:
 
 * ``results.json``: ``suite`` (resolved), ``dataset`` (its folder name), ``policies``
-  (kind, modality, speech samples, card description), ``per_episode`` (suite, metric, policy, condition, voice, acoustic, camera,
+  (kind, modality, speech samples, card description, and ``source``: ``shipped``, ``entry
+  point MODULE:ATTR`` or ``folder PATH`` for one from ``--policy-dir``), ``per_episode`` (suite, metric, policy, condition, voice, acoustic, camera,
   rerun, item, seed, category_split, instruction, transcript, rect, success,
   failure_reason, cls_latency_ms, latency_ms; detection adds scene_seed, target, target_part,
   n_objects (rows of :func:`~s2g_bench.data.scoring.score_detections` plus the run's fields);
@@ -20,7 +21,9 @@ Output, in ``out/``:
   ``aggregated`` (see
   :func:`~s2g_bench.bench.aggregate.aggregate`) and ``latency`` per policy;
 * ``report.md`` with ``detection.png``, ``execution.png``, ``latency.png``;
-* ``recordings/<policy>/<condition>/episode_XXXX.rrd`` with ``record > 0``.
+* with ``record > 0``, ``recordings/<policy>/<condition>/episode_XXXX.rrd`` and ``run.rrd``,
+  the running success rates of every policy and condition
+  (:mod:`~s2g_bench.bench.run_recording`).
 """
 
 from __future__ import annotations
@@ -114,7 +117,8 @@ def evaluate_suite(
         out: Output folder (created).
         workers: Processes; 1 runs in this process.
         record: Record the first ``record`` execution episodes of re-run 0, for every policy
-            and condition, to Rerun files.
+            and condition, to Rerun files, and the run's running success rates to
+            ``out/run.rrd``.
         progress: Show tqdm bars.
 
     Returns:
@@ -126,7 +130,7 @@ def evaluate_suite(
     from tqdm import tqdm
 
     from s2g_bench.bench.report import write_report
-    from s2g_bench.policies.registry import check_available
+    from s2g_bench.policies.registry import check_available, policy_origin
 
     if workers < 1:
         raise ConfigError(f"workers must be >= 1, got {workers}")
@@ -162,6 +166,7 @@ def evaluate_suite(
                     "modality": c.get("modality"),  # as the card says; None if it does not
                     "speech_samples": c.get("speech_samples"),
                     "description": c.get("description", ""),
+                    "source": policy_origin(n),
                 }
                 for n, c in cards.items()
             },
@@ -171,6 +176,10 @@ def evaluate_suite(
         }
     )
     (out / "results.json").write_text(json.dumps(results, indent=1, allow_nan=False) + "\n")
+    if record > 0:
+        from s2g_bench.bench.run_recording import write_run_recording
+
+        write_run_recording(results, out / "run.rrd")
     run = {"workers": workers, "wall time": f"{time.perf_counter() - start:.0f} s"}
     write_report(results, out, run)
     return results

@@ -1,7 +1,9 @@
 """Running a suite's units in this process or in spawned worker processes.
 
 Each worker builds one :class:`~s2g_bench.bench.runners.Worker` (policies loaded and warmed up
-once) and runs the units it is handed. Torch and the ASR get one thread in every case, serial
+once) and runs the units it is handed. A spawned worker starts from a fresh interpreter, so the
+policy folders added in this process (``evaluate --policy-dir``) are added again in each one
+before its policies load; installed policies are found through their entry points anyway. Torch and the ASR get one thread in every case, serial
 included: each worker then holds one core, and a serial run computes the same floats as a
 parallel one.
 """
@@ -48,11 +50,17 @@ def _register_user_voices(specs: Sequence[tuple[str, dict]]) -> None:
             user_voices.add_folder_voice(name, spec["folder"], replace=True)
 
 
-def _init_worker(suite: Suite, dataset: str | None, out: str, specs: list) -> None:
+def _init_worker(
+    suite: Suite, dataset: str | None, out: str, specs: list, policy_dirs: list[str]
+) -> None:
     global _WORKER, _INIT_ERROR
     try:
+        from s2g_bench.policies.registry import add_policy_dir
+
         limit_threads()
         _register_user_voices(specs)
+        for folder in policy_dirs:
+            add_policy_dir(folder)
         _WORKER = Worker(suite, dataset, out)
     except Exception as exc:
         _INIT_ERROR = exc
@@ -103,9 +111,11 @@ def run_pool(
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor, as_completed
 
+    from s2g_bench.policies.registry import added_policy_dirs
+
     rows: list[dict[str, Any]] = []
     ctx = multiprocessing.get_context("spawn")  # fork would copy torch's and EGL's state
-    init = (suite, dataset, out, list(specs))
+    init = (suite, dataset, out, list(specs), [str(d) for d in added_policy_dirs()])
     with ProcessPoolExecutor(workers, ctx, initializer=_init_worker, initargs=init) as pool:
         futures = [pool.submit(_run_unit, u) for u in units]
         try:

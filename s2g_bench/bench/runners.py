@@ -2,7 +2,9 @@
 
 A :class:`Unit` is the grain handed to a worker. Within it, each item is shown to every policy
 of the suite in turn under every condition, with the speech synthesized once per (item,
-condition, re-run) and shared, so the policies are timed side by side. All randomness comes
+condition, re-run) and shared, so the policies are timed side by side; each policy is handed
+only what its modality may see (text, speech or, for oracles, the ground truth: see
+:meth:`~s2g_bench.policies.base.PolicyInput.visible_to`). All randomness comes
 from :func:`item_seed` of (suite seed, re-run, item, ...), never from the order of calls, so a
 unit gives the same rows in any process (``--workers 1`` or 2).
 """
@@ -78,7 +80,7 @@ class Worker:
             gt_rects=np.array([[112, 112, 0, 20, 10]], np.float32),
         )
         for policy in self.policies:
-            policy.warm_up(inp)
+            policy.warm_up(inp.visible_to(policy.modality))
 
     @property
     def dataset(self):
@@ -100,8 +102,9 @@ class Worker:
         return wave
 
     def act(self, policy: GraspPolicy, inp: PolicyInput) -> PolicyOutput:
-        """``policy.act(inp)``, with a non-finite rectangle replaced by one outside the image."""
-        out = policy.act(inp)
+        """``policy.act`` on what its modality may see (:meth:`PolicyInput.visible_to`), with
+        a non-finite rectangle replaced by one outside the image."""
+        out = policy.act(inp.visible_to(policy.modality))
         if not np.all(np.isfinite(out.rect)):  # the env would reject it; score it as a miss
             out = PolicyOutput(
                 np.array([-1, -1, 0, 0, 0], np.float32),

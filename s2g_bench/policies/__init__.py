@@ -7,15 +7,20 @@ Typical use::
     out = policy.act(PolicyInput(image, speech=wave, sample_rate=16000))
     out.rect, out.transcript, out.cls_ms, out.grasp_ms
 
-The names, cards and loaders are listed in :mod:`~s2g_bench.policies.registry`.
+The names, cards and loaders are listed in :mod:`~s2g_bench.policies.registry`, which also finds
+policies outside ``policies/``: installed packages' entry points (group ``s2g_bench.policies``)
+and folders added with :func:`add_policy_dir` (``evaluate --policy-dir``).
 """
 
 from s2g_bench.policies.base import MODALITIES, GraspPolicy, PolicyInput, PolicyOutput
 from s2g_bench.policies.registry import (
+    PolicyNameClashError,
     PolicyUnavailableError,
+    add_policy_dir,
     check_available,
     known_policies,
     load_policy,
+    policy_origin,
     read_card,
 )
 
@@ -23,10 +28,13 @@ __all__ = [
     "MODALITIES",
     "GraspPolicy",
     "PolicyInput",
+    "PolicyNameClashError",
     "PolicyOutput",
     "PolicyUnavailableError",
+    "add_policy_dir",
     "check_available",
     "known_policies",
     "load_policy",
+    "policy_origin",
     "read_card",
 ]

@@ -6,9 +6,10 @@ latencies measured inside :meth:`GraspPolicy.act`. The evaluator (``s2g_bench.be
 the same input to every policy of a run, so they are timed side by side.
 
 A new policy is a subclass of :class:`GraspPolicy` plus a loader
-``load(name: str, folder: Path, card: dict) -> GraspPolicy`` that its card,
-``policies/<name>/card.json``, names (:mod:`s2g_bench.policies.registry`). Keys of the card the
-benchmark itself reads:
+``load(name: str, folder: Path, card: dict) -> GraspPolicy`` that its card, ``card.json`` in the
+policy's folder, names; the folder is ``policies/<name>/``, one an installed package's entry
+point returns, or one given to ``evaluate --policy-dir`` (:mod:`s2g_bench.policies.registry`;
+``docs/policies.md`` walks through each). Keys of the card the benchmark itself reads:
 
 ==================  ==========================================================================
 ``kind``            what the policy is (``"cascade"``, ``"text-oracle"``, ``"student"``...)
@@ -23,6 +24,12 @@ Latencies, both from the moment ``act`` is called, in milliseconds:
   tokens, image encoder and fusion); None for a policy without one (oracle, random).
 * ``grasp_ms``: to the rectangle (the maps decoded and post-processed), so ``grasp_ms >=
   cls_ms``.
+
+What a policy sees depends on its modality, and the evaluator enforces it: every policy gets
+the image, ``step`` and ``seed``; it hands each one :meth:`PolicyInput.visible_to` its
+``modality``: ``text`` policies keep ``instruction`` (never the speech), ``speech`` policies keep
+``speech`` (never the text), ``oracle`` policies see everything, the ground truth (``gt_rects``,
+``gt_parts``, ``target_part``) included, and a ``none`` policy sees the image alone.
 
 Multi-object episodes call ``act`` once per target with ``step`` = 0, 1, ...: ``instruction``
 holds the whole command ("grasp the bear then the bottle"), from which a text policy reads the
@@ -51,9 +58,10 @@ class PolicyInput:
 
     Attributes:
         image: (H, W, 3) uint8 head-camera RGB (224x224 for the learned policies).
-        instruction: The true command text (only ``text`` policies may read it).
+        instruction: The true command text (``text`` and ``oracle`` policies; "" for others).
         speech: (N,) float32 waveform of the spoken command (of the current target's part in a
-            sequence), or None when no policy of the run listens.
+            sequence), or None when no policy of the run listens (``speech`` and ``oracle``
+            policies; None for others).
         sample_rate: Rate of ``speech``, Hz.
         gt_rects: (K, 5) ground-truth rectangles of the current target (``oracle`` only).
         gt_parts: Part name of each ``gt_rects`` row.
@@ -72,6 +80,23 @@ class PolicyInput:
     target_part: str = ""
     step: int = 0
     seed: int = 0
+
+    def visible_to(self, modality: str) -> PolicyInput:
+        """What a policy of ``modality`` may look at: the image, ``step``, ``seed`` and
+        ``sample_rate``, plus the instruction (``text``), the speech (``speech``) or
+        everything (``oracle``); the rest is emptied to its default."""
+        if modality == "oracle":
+            return self
+        if modality not in MODALITIES:
+            raise ConfigError(f"modality must be one of {MODALITIES}, got {modality!r}")
+        return PolicyInput(
+            self.image,
+            instruction=self.instruction if modality == "text" else "",
+            speech=self.speech if modality == "speech" else None,
+            sample_rate=self.sample_rate,
+            step=self.step,
+            seed=self.seed,
+        )
 
 
 @dataclass(frozen=True)
