@@ -3,7 +3,34 @@
 from __future__ import annotations
 
 import argparse
+import errno
 import sys
+from typing import NoReturn
+
+from s2g_bench.argtypes import (
+    choice,
+    ensure_output_dir,
+    int_range,
+    output_dir,
+    positive_int,
+    seed_int,
+)
+
+# Errors about a file or folder (missing, a file where a folder should be, no permission, a
+# read-only or full disk): the user's paths, reported in a line. Other OSErrors keep tracebacks.
+_PATH_ERRNOS = {
+    errno.ENOENT,
+    errno.EACCES,
+    errno.EPERM,
+    errno.EISDIR,
+    errno.ENOTDIR,
+    errno.EEXIST,
+    errno.EROFS,
+    errno.ENOSPC,
+    errno.EDQUOT,
+    errno.ENAMETOOLONG,
+    errno.ENOTEMPTY,
+}
 
 
 def _cmd_oracle(args: argparse.Namespace) -> int:
@@ -26,32 +53,43 @@ def _cmd_main(args: argparse.Namespace) -> int:
 def _cmd_record(args: argparse.Namespace) -> int:
     from s2g_bench.viz.record import record_oracle_episodes
 
+    ensure_output_dir(args.out)
     paths = record_oracle_episodes(args.env, args.episodes, args.seed, args.out)
     for path in paths:
         print(path)
     return 0
 
 
+class Parser(argparse.ArgumentParser):
+    """An argparse parser whose errors are one line: ``PROG: error: MESSAGE`` (exit 2)."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="s2g-bench", description=__doc__)
+    from s2g_bench.envs.registration import ALL_ENVS
+
+    parser = Parser(prog="s2g-bench", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
+    env_id = choice(ALL_ENVS, "env")
 
     p = sub.add_parser("main", help="the main job: evaluate --suite quick --out out/quick")
     p.set_defaults(func=_cmd_main)
 
     p = sub.add_parser("oracle", help="success rates of the scripted ground-truth oracle")
-    p.add_argument("--env", nargs="+", default=["S2G-SingleObject-v0"])
+    p.add_argument("--env", nargs="+", type=env_id, default=["S2G-SingleObject-v0"])
     p.add_argument("--split", nargs="+", default=["seen"], choices=["seen", "unseen", "all"])
-    p.add_argument("--episodes", type=int, default=200)
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--resolution", type=int, default=224)
+    p.add_argument("--episodes", type=positive_int, default=200)
+    p.add_argument("--seed", type=seed_int, default=0)
+    p.add_argument("--resolution", type=int_range(16, 1024), default=224, help="pixels a side")
     p.set_defaults(func=_cmd_oracle)
 
     p = sub.add_parser("record", help="write Rerun recordings of oracle episodes")
-    p.add_argument("--env", default="S2G-SingleObject-v0")
-    p.add_argument("--episodes", type=int, default=1)
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--out", default="recordings")
+    p.add_argument("--env", type=env_id, default="S2G-SingleObject-v0")
+    p.add_argument("--episodes", type=positive_int, default=1)
+    p.add_argument("--seed", type=seed_int, default=0)
+    p.add_argument("--out", type=output_dir, default="recordings")
     p.set_defaults(func=_cmd_record)
 
     from s2g_bench.bench.cli import add_subcommands as add_bench
@@ -70,12 +108,20 @@ def main(argv: list[str] | None = None) -> int:
     from s2g_bench.errors import S2GError
 
     argv = sys.argv[1:] if argv is None else list(argv)
-    args = build_parser().parse_args(argv)
+    try:
+        args = build_parser().parse_args(argv)
+    except SystemExit as exc:  # --help (0) or a bad argument (2, its line printed)
+        return exc.code if isinstance(exc.code, int) else 2
     args.argv = argv  # what cards record as the command that made them
     try:
         return int(args.func(args) or 0)
     except S2GError as exc:  # the package's own errors say what is wrong: no traceback
         print(f"s2g-bench {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+    except OSError as exc:
+        if exc.errno not in _PATH_ERRNOS or exc.filename is None:
+            raise  # not about a path the user gave: a bug, keep its traceback
+        print(f"s2g-bench {args.command}: error: {exc.filename}: {exc.strerror}", file=sys.stderr)
         return 2
 
 

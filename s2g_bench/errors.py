@@ -38,3 +38,7 @@ class AudioError(S2GError, ValueError):
 
 class CheckpointError(S2GError, RuntimeError):
     """A checkpoint is missing, corrupt or does not match the model."""
+
+
+class DataError(S2GError, ValueError):
+    """A dataset or cache file is missing, truncated, corrupt or does not match its record."""

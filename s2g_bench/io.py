@@ -23,11 +23,10 @@ import numpy as np
 _DATE = (1980, 1, 1, 0, 0, 0)
 
 
-def write_npz(path: Path, arrays: dict[str, np.ndarray]) -> None:
-    """Writes ``arrays`` to ``path`` atomically and byte-for-byte reproducibly."""
-    path = Path(path)
-    tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
-    with zipfile.ZipFile(tmp, "w") as zf:
+def npz_bytes(arrays: dict[str, np.ndarray]) -> bytes:
+    """The bytes :func:`write_npz` writes for ``arrays`` (a function of the arrays alone)."""
+    out = io.BytesIO()
+    with zipfile.ZipFile(out, "w") as zf:
         for name in sorted(arrays):
             buf = io.BytesIO()
             np.lib.format.write_array(buf, np.ascontiguousarray(arrays[name]), allow_pickle=False)
@@ -35,7 +34,24 @@ def write_npz(path: Path, arrays: dict[str, np.ndarray]) -> None:
             info.compress_type = zipfile.ZIP_DEFLATED
             info.external_attr = 0o644 << 16
             zf.writestr(info, buf.getvalue(), compresslevel=6)
-    os.replace(tmp, path)
+    return out.getvalue()
+
+
+def write_npz(path: Path, arrays: dict[str, np.ndarray]) -> None:
+    """Writes ``arrays`` to ``path`` atomically and byte-for-byte reproducibly."""
+    write_bytes(path, npz_bytes(arrays))
+
+
+def write_bytes(path: Path, data: bytes) -> None:
+    """Writes ``data`` to a temporary file beside ``path``, then renames it into place."""
+    path = Path(path)
+    tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
+    try:
+        tmp.write_bytes(data)
+        os.replace(tmp, path)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
 
 
 def write_json(path: Path, obj: Any) -> None:
@@ -54,6 +70,11 @@ def json_array(obj: Any) -> np.ndarray:
 def read_json_array(arr: np.ndarray) -> Any:
     """The JSON that :func:`json_array` stored."""
     return json.loads(bytes(np.asarray(arr, np.uint8)).decode())
+
+
+def sha256_bytes(data: bytes) -> str:
+    """The SHA-256 hex digest of ``data``."""
+    return hashlib.sha256(data).hexdigest()
 
 
 def sha256(path: Path) -> str:

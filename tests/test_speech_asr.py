@@ -78,3 +78,23 @@ def test_pocketsphinx_grammar_only_answers_commands():
         "first",
         "take",
     }
+
+
+@pytest.mark.parametrize("asr", ["pocketsphinx", "whisper"])
+def test_a_clips_transcript_does_not_depend_on_what_was_decoded_before(asr):
+    """One clip, then ten others, then the first again: the same transcript, and a fresh
+    decoder's. (pocketsphinx kept its cepstral mean across clips: this babble clip read "grab
+    the mug" fresh and "pick up the felt pen" after the ten others.)"""
+    from s2g_bench.speech.pocketsphinx_asr import PocketsphinxASR
+    from s2g_bench.speech.whisper_ct2 import WhisperASR
+
+    cats = categories()
+    texts = [f"pick up the {c.display_name}" for c in cats[:11]]
+    clips = [speak_command(t, "joe", "babble", seed=i)[0] for i, t in enumerate(texts)]
+    make = (lambda: PocketsphinxASR(cats)) if asr == "pocketsphinx" else WhisperASR
+    model = make()
+    first = model.transcribe(clips[0])
+    assert model.transcribe(clips[0]) == first
+    for clip in clips[1:]:
+        model.transcribe(clip)
+    assert model.transcribe(clips[0]) == first == make().transcribe(clips[0])

@@ -93,4 +93,5 @@ def test_cache_is_content_addressed_and_survives_corruption(tmp_path):
     assert len(calls) == 1
     assert not list(cache.folder.rglob(".tmp-*"))  # no temporary left behind
     cache.path(k1).write_bytes(b"garbage")
-    assert cache.get(k1) is None and not cache.path(k1).exists()
+    with pytest.warns(UserWarning, match="sha256"):
+        assert cache.get(k1) is None and not cache.path(k1).exists()

@@ -119,11 +119,117 @@ def test_command_voice(tmp_path):
     x = voices.synthesize("pick up the mug; rm -rf /", voice.name)  # one argv item, no shell
     assert abs(len(x) - 0.1 * 25 * 16000) < 200 and voice.split == "user"
     assert "test_cmd" in voices.resolve_voices("user")
-    bad = add_command_voice("test_bad", f"{sys.executable} -c pass {{text}} {{out}}", replace=True)
+    noop = tmp_path / "noop.py"
+    noop.write_text("")
+    bad = add_command_voice("test_bad", f"{sys.executable} {noop} {{text}} {{out}}", replace=True)
     with pytest.raises(AudioError, match="without"):
         voices.synthesize("pick up the fork", bad)
     with pytest.raises(ConfigError, match="placeholders"):
         add_command_voice("test_nope", "say {text}")
+
+
+def _logging_tts(tmp_path):
+    """A TTS program that writes its argv (after the script) to log.json and a tone to argv[-1]."""
+    script = tmp_path / "tts.py"
+    script.write_text(
+        "import json, sys, numpy as np, soundfile as sf\n"
+        f"open({str(tmp_path / 'log.json')!r}, 'w').write(json.dumps(sys.argv[1:]))\n"
+        "sf.write(sys.argv[-1], 0.3 * np.sin(np.arange(4000) / 8.0), 8000)\n"
+    )
+    return script
+
+
+def test_command_voice_text_reaches_the_program_as_one_argument_and_runs_nothing(tmp_path):
+    """Shell payloads in the text run nothing (no marker file appears): the program gets the
+    text as one argument, ``{out}`` in the text stays literal; shell templates are refused."""
+    script = _logging_tts(tmp_path)
+    marker = tmp_path / "marker"
+    voice = add_command_voice(
+        "test_log", f"{sys.executable} {script} --say {{text}} {{out}}", replace=True
+    )
+    payloads = [
+        f"pick up the mug $(touch {marker})",
+        f"pick up the mug `touch {marker}`",
+        f'pick up the mug" && touch {marker} && echo "',
+        f"pick up the mug; touch {marker}",
+        f"pick up the mug | touch {marker}",
+        "pick up the {out} and the {seed}",
+    ]
+    for text in payloads:
+        voices.synthesize(text, voice, use_cache=False)
+        argv = json.loads((tmp_path / "log.json").read_text())
+        assert argv[:2] == ["--say", text] and len(argv) == 3, argv
+        assert not marker.exists(), text
+    with pytest.raises(ConfigError, match="option"):
+        voices.synthesize("--help me", voice, use_cache=False)
+    dashed = add_command_voice(
+        "test_dashed", f"{sys.executable} {script} -- {{text}} {{out}}", replace=True
+    )
+    voices.synthesize("-v pick up the mug", dashed, use_cache=False)
+    assert json.loads((tmp_path / "log.json").read_text())[:2] == ["--", "-v pick up the mug"]
+    for template, what in (
+        (f"sh -c '{script} \"{{text}}\" {{out}}'", "as code"),
+        ("/bin/bash -lc 'tts {text} {out}'", "as code"),
+        ("cmd.exe /c tts {text} {out}", "as code"),
+        ("env sh -c 'tts {text} {out}'", "as code"),
+        (f"{sys.executable} -c 'print(\"{{text}}\")' {{out}}", "as code"),
+        ("tts {text} > {out}", "shell syntax"),
+        ("{text} {out}", "placeholder"),
+        ("tts '{text} {out}", "quotation"),
+    ):
+        with pytest.raises(ConfigError, match=what):
+            add_command_voice("test_shell", template, replace=True)
+    assert not marker.exists()
+
+
+def test_a_missing_user_voice_file_fails_only_user_voices(tmp_path, monkeypatch, capsys):
+    from s2g_bench.cli import main
+
+    missing = tmp_path / "nowhere" / "voices.json"
+    monkeypatch.setenv("S2G_USER_VOICES", str(missing))
+    assert voices.get_voice("joe").name == "joe"
+    assert main(["say", "pick up the mug", "--voice", "joe", "--out", str(tmp_path / "a.wav")]) == 0
+    with pytest.raises(ConfigError, match="S2G_USER_VOICES"):
+        voices.get_voice("my_own")
+    with pytest.raises(ConfigError, match=str(missing)):
+        voices.resolve_voices("user")
+    capsys.readouterr()
+    assert main(["say", "--list"]) == 0
+    out = capsys.readouterr()
+    assert "joe" in out.out and "S2G_USER_VOICES" in out.err
+    assert main(["say", "hi", "--voice", "my_own", "--out", str(tmp_path / "b.wav")]) == 2
+    assert "S2G_USER_VOICES" in capsys.readouterr().err
+
+
+def test_corrupt_speech_cache_entries_are_made_again(tmp_path):
+    """A cached clip replaced by zeros, flipped or cut short is remade (same samples), with a
+    warning naming it; an entry from before digests with real numbers is kept."""
+    from s2g_bench.speech.cache import ArrayCache
+
+    voice = voices.get_voice("espeak_us_m3")
+    first = voices.synthesize(TEXT, voice, seed=0)
+    cache = voices._cache()
+    path = cache.path(voices._key(voice, TEXT, 0))
+    assert path.exists() and path.with_suffix(".sha256").exists()
+    good = path.read_bytes()
+    for bad in (
+        lambda: np.save(path, np.zeros_like(first)),
+        lambda: path.write_bytes(good[:-50]),
+        lambda: path.write_bytes(good[:200] + bytes([good[200] ^ 1]) + good[201:]),
+    ):
+        bad()
+        with pytest.warns(UserWarning, match=str(path)):
+            again = voices.synthesize(TEXT, voice, seed=0)
+        assert np.array_equal(again, first) and path.read_bytes() == good
+    legacy = ArrayCache("legacy", root=tmp_path)
+    legacy.put("ab" * 32, first)
+    legacy.path("ab" * 32).with_suffix(".sha256").unlink()  # written before digests were kept
+    assert np.array_equal(legacy.get("ab" * 32), first)
+    assert legacy.path("ab" * 32).with_suffix(".sha256").exists()  # adopted
+    legacy.put("cd" * 32, np.zeros(100, np.float32))
+    legacy.path("cd" * 32).with_suffix(".sha256").unlink()
+    with pytest.warns(UserWarning, match="no usable numbers"):
+        assert legacy.get("cd" * 32) is None
 
 
 def test_folder_voice_and_voice_file(tmp_path):

@@ -15,6 +15,15 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from s2g_bench.argtypes import (
+    ensure_output_dir,
+    int_range,
+    nonnegative_int,
+    output_dir,
+    positive_int,
+    seed_int,
+)
+
 DEFAULT_OUT = "out"  # git-ignored
 
 
@@ -42,6 +51,7 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
     if added:  # run beside the suite's (or --policies') own
         suite = suite.override(policies=[*suite.policies, *added])
     out = Path(args.out or Path(DEFAULT_OUT) / suite.name)
+    ensure_output_dir(out, "results.json", "report.md")  # before the suite's work, not after
     results = evaluate_suite(suite, out, args.workers, args.record, progress=not args.quiet)
     for row in results["aggregated"]:
         figures = " ".join(
@@ -56,8 +66,12 @@ def add_subcommands(sub: argparse._SubParsersAction) -> None:
     """Adds ``evaluate`` to the ``s2g-bench`` parser."""
     p = sub.add_parser("evaluate", help="run a benchmark suite (tasks/NAME.toml)")
     p.add_argument("--suite", default="quick", help="a suite in tasks/ or a .toml path")
-    p.add_argument("--out", default=None, help=f"output folder (default {DEFAULT_OUT}/SUITE)")
-    p.add_argument("--reruns", type=int, default=None, help="re-runs (seeds); default the suite's")
+    p.add_argument(
+        "--out", type=output_dir, default=None, help=f"output folder (default {DEFAULT_OUT}/SUITE)"
+    )
+    p.add_argument(
+        "--reruns", type=positive_int, default=None, help="re-runs (seeds); default the suite's"
+    )
     p.add_argument("--policies", nargs="+", default=None, help="replace the suite's policies")
     p.add_argument(
         "--policy-dir",
@@ -85,18 +99,23 @@ def add_subcommands(sub: argparse._SubParsersAction) -> None:
         choices=["none", "mild", "severe"],
         help="replace the suite's camera noise levels",
     )
-    p.add_argument("--workers", type=int, default=2, help="worker processes (1: this one)")
+    p.add_argument(
+        "--workers", type=int_range(1, 256), default=2, help="worker processes (1: this one)"
+    )
     p.add_argument(
         "--record",
-        type=int,
+        type=nonnegative_int,
         default=0,
         metavar="N",
         help="record the first N execution episodes of each policy to Rerun",
     )
-    p.add_argument("--seed", type=int, default=None, help="replace the suite's seed")
-    p.add_argument("--items", type=int, default=None, help="replace detection.items")
+    p.add_argument("--seed", type=seed_int, default=None, help="replace the suite's seed")
+    p.add_argument("--items", type=positive_int, default=None, help="replace detection.items")
     p.add_argument(
-        "--episodes", type=int, default=None, help="replace execution.episodes (per object split)"
+        "--episodes",
+        type=positive_int,
+        default=None,
+        help="replace execution.episodes (per object split)",
     )
     p.add_argument("--list", action="store_true", help="list the suites and exit")
     p.add_argument("--quiet", action="store_true", help="no progress bars")

@@ -13,21 +13,35 @@ split (the test split measures the grasp detector, not wording); each sample als
 Scene seeds: ``data_seed * 10**9 + split_id * 10**8 + shard * 10**4 + j`` (split ids train 0,
 val 1, test 2), so the splits never share a scene and each shard can be remade alone. A shard is
 ``{split}-{index:04d}.npz``, written atomically (:mod:`s2g_bench.io`); rerunning skips
-shards that exist and verify, so an interrupted run loses at most the shard in flight.
-``manifest.json`` (counts, config, per-shard sha256) is written once every shard exists.
+shards that exist and verify (by the manifest's sha256, or without a manifest by reading the
+whole file back, see :func:`_shard_ok`) and remakes the others, so an interrupted run loses at
+most the shard in flight and the manifest never records a corrupt file's hash.
+``manifest.json`` (counts, config, per-shard sha256) is written once every shard exists;
+:mod:`s2g_bench.data.verify` checks every read against it.
 """
 
 from __future__ import annotations
 
+import io
+import json
 import math
+from collections.abc import Iterable
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from s2g_bench.errors import ConfigError
-from s2g_bench.io import json_array, read_json_array, sha256, write_json, write_npz
+from s2g_bench.errors import ConfigError, DataError, S2GError
+from s2g_bench.io import (
+    json_array,
+    npz_bytes,
+    read_json_array,
+    sha256,
+    sha256_bytes,
+    write_json,
+    write_npz,
+)
 
 if TYPE_CHECKING:
     from s2g_bench.speech.commands import Phrasing
@@ -37,6 +51,17 @@ _SPLIT_ID = {"train": 0, "val": 1, "test": 2}
 _OBJECT_SPLIT = {"train": "seen", "val": "seen", "test": "all"}
 VOICE, CONDITION = "joe", "clean"
 FORMAT_VERSION = 1
+# The members of every shard (see make_shard).
+SHARD_ARRAYS = (
+    "depth_mm",
+    "mask",
+    "meta",
+    "rect_object",
+    "rect_scene",
+    "rects",
+    "rgb",
+    "scene_seed",
+)
 
 
 @dataclass(frozen=True)
@@ -222,13 +247,51 @@ def make_shard(
     }
 
 
-def _shard_ok(path: Path, n: int) -> bool:
-    """Whether an existing shard reads back whole with ``n`` samples."""
+def _recorded_hashes(out: Path, cfg: DataConfig) -> dict[str, str]:
+    """The shards' sha256 that ``out``'s manifest records for ``cfg`` (empty if it is absent,
+    unreadable or of another config)."""
+    from s2g_bench.data.verify import read_manifest
+
     try:
-        with np.load(path) as z:
-            return len(read_json_array(z["meta"])["samples"]) == n
-    except Exception:  # a truncated or foreign file: remake it
+        manifest = read_manifest(out)
+    except S2GError:
+        return {}
+    if manifest.config != cfg:
+        return {}
+    return {name: row["sha256"] for name, row in manifest.rows.items()}
+
+
+def _shard_ok(
+    path: Path, cfg: DataConfig, split: str, index: int, n: int, digest: str | None
+) -> bool:
+    """Whether an existing shard is the one ``generate`` would write.
+
+    With a recorded ``digest`` (the manifest's), the file's sha256 must be it. Without one (a
+    run interrupted before its manifest), the file must read back whole as shard ``index`` of
+    ``split`` with ``n`` samples of this config's scene seeds, and its arrays, written again,
+    must give its bytes (:func:`~s2g_bench.io.npz_bytes` is a function of the arrays alone),
+    so a file with a flipped byte anywhere is remade.
+    """
+    try:
+        data = path.read_bytes()
+    except OSError:
         return False
+    if digest is not None:
+        return sha256_bytes(data) == digest
+    try:
+        with np.load(io.BytesIO(data), allow_pickle=False) as z:
+            arrays = {k: z[k] for k in z.files}
+        meta = read_json_array(arrays["meta"])
+        seeds, first = arrays["scene_seed"], scene_seed(cfg, split, index, 0)
+        ok = (
+            tuple(sorted(arrays)) == SHARD_ARRAYS
+            and (meta["split"], meta["shard"], len(meta["samples"])) == (split, index, n)
+            and bool(np.all((seeds >= first) & (seeds < first + 10**4)))
+            and arrays["rgb"].shape[1:] == (cfg.resolution, cfg.resolution, 3)
+        )
+    except Exception:  # a truncated or foreign file, whatever numpy makes of it: remake it
+        return False
+    return ok and npz_bytes(arrays) == data
 
 
 def generate(out: str | Path, cfg: DataConfig | None = None, progress: bool = True) -> dict:
@@ -247,15 +310,25 @@ def generate(out: str | Path, cfg: DataConfig | None = None, progress: bool = Tr
     out.mkdir(parents=True, exist_ok=True)
     config_path = out / "config.json"
     if config_path.exists():
-        old = __import__("json").loads(config_path.read_text())
+        try:
+            old = json.loads(config_path.read_bytes().decode("utf-8"))
+        except (UnicodeDecodeError, ValueError) as exc:
+            raise DataError(
+                f"{config_path}: corrupt ({exc}); it names the config that made {out}: "
+                "restore it, or pick a new folder"
+            ) from exc
         if old != cfg.to_json():
             raise ConfigError(
                 f"{out} holds a dataset with another config: {old}; pick a new folder"
             )
     else:
         write_json(config_path, cfg.to_json())
-    shards = shard_names(cfg)
-    todo = [(s, i, n) for s, i, n in shards if not _shard_ok(out / f"{s}-{i:04d}.npz", n)]
+    shards, recorded = shard_names(cfg), _recorded_hashes(out, cfg)
+    todo = [
+        (s, i, n)
+        for s, i, n in shards
+        if not _shard_ok(out / f"{s}-{i:04d}.npz", cfg, s, i, n, recorded.get(f"{s}-{i:04d}.npz"))
+    ]
     bar = tqdm(
         total=sum(cfg.samples.values()), unit="sample", disable=not progress, desc="generate"
     )
@@ -281,19 +354,27 @@ def generate(out: str | Path, cfg: DataConfig | None = None, progress: bool = Tr
     return manifest
 
 
-def build_manifest(out: Path, cfg: DataConfig) -> dict[str, Any]:
-    """Counts, config and per-shard sha256 of a complete dataset folder."""
-    rows, counts = [], {s: {"samples": 0, "scenes": 0, "seen": 0, "unseen": 0} for s in SPLITS}
-    for split, index, _ in shard_names(cfg):
-        path = out / f"{split}-{index:04d}.npz"
-        with np.load(path) as z:
-            meta = read_json_array(z["meta"])
-            scenes = int(z["scene_seed"].shape[0])
+def count_samples(shards: Iterable[tuple[str, dict[str, Any], int]]) -> dict[str, Any]:
+    """The manifest's counts of ``(split, meta, scenes)`` shards: samples, scenes, seen, unseen."""
+    counts = {s: {"samples": 0, "scenes": 0, "seen": 0, "unseen": 0} for s in SPLITS}
+    for split, meta, scenes in shards:
         c = counts[split]
         c["samples"] += len(meta["samples"])
         c["scenes"] += scenes
         for s in meta["samples"]:
             c[s["category_split"]] = c.get(s["category_split"], 0) + 1  # "none", "extra"
+    return counts
+
+
+def build_manifest(out: Path, cfg: DataConfig) -> dict[str, Any]:
+    """Counts, config and per-shard sha256 of a complete dataset folder."""
+    rows, shards = [], []
+    for split, index, _ in shard_names(cfg):
+        path = out / f"{split}-{index:04d}.npz"
+        with np.load(path) as z:
+            meta = read_json_array(z["meta"])
+            scenes = int(z["scene_seed"].shape[0])
+        shards.append((split, meta, scenes))
         rows.append(
             {
                 "file": path.name,
@@ -304,4 +385,4 @@ def build_manifest(out: Path, cfg: DataConfig) -> dict[str, Any]:
                 "sha256": sha256(path),
             }
         )
-    return {"config": cfg.to_json(), "counts": counts, "shards": rows}
+    return {"config": cfg.to_json(), "counts": count_samples(shards), "shards": rows}

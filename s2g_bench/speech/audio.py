@@ -152,9 +152,22 @@ def load_wav(path: str | Path, *, max_seconds: float = MAX_SECONDS) -> np.ndarra
     return prepare(data, int(rate), max_seconds=max_seconds)
 
 
+# The file types save_wav writes, by suffix: (soundfile format, subtype).
+FORMATS = {".wav": ("WAV", "PCM_16"), ".flac": ("FLAC", "PCM_16"), ".ogg": ("OGG", "VORBIS")}
+
+
 def save_wav(path: str | Path, x: np.ndarray, sample_rate: int = SAMPLE_RATE) -> None:
-    """Writes 16-bit PCM WAV (rounded, as :func:`to_int16`)."""
+    """Writes 16-bit PCM WAV or FLAC, or Ogg Vorbis, by the suffix (PCM rounded, as
+    :func:`to_int16`).
+
+    Raises:
+        AudioError: for a suffix other than ``.wav``, ``.flac`` or ``.ogg``.
+    """
     import soundfile as sf
 
+    fmt = FORMATS.get(Path(path).suffix.lower())
+    if fmt is None:
+        raise AudioError(f"audio files end in {', '.join(FORMATS)}, got {str(path)!r}")
     Path(path).parent.mkdir(parents=True, exist_ok=True)
-    sf.write(str(path), to_int16(x), sample_rate, subtype="PCM_16")
+    data = to_int16(x) if fmt[1] == "PCM_16" else np.clip(np.asarray(x, np.float32), -1, 1)
+    sf.write(str(path), data, sample_rate, format=fmt[0], subtype=fmt[1])

@@ -5,7 +5,7 @@
     s2g-bench say --list                      # voices and conditions
 
 The lead's ``s2g_bench/cli.py`` calls :func:`add_subcommands`; ``python -m
-s2g_bench.speech.cli`` runs the two on their own.
+s2g_bench.speech.cli say ...`` runs them through :func:`s2g_bench.cli.main` (one-line errors).
 """
 
 from __future__ import annotations
@@ -15,7 +15,8 @@ import sys
 from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
-from s2g_bench.errors import S2GError
+from s2g_bench.argtypes import AUDIO_SUFFIXES, bounded_text, input_file, output_file, seed_int
+from s2g_bench.errors import ConfigError
 
 if TYPE_CHECKING:
     from s2g_bench.sim.catalog import Category
@@ -35,14 +36,19 @@ def _say(args: argparse.Namespace) -> int:
     from s2g_bench.speech import acoustics, voices
 
     if args.list:
-        for name in voices.list_voices():
+        try:
+            names = voices.list_voices()
+        except ConfigError as exc:  # a broken $S2G_USER_VOICES: list the built-in voices
+            print(f"note: {exc}", file=sys.stderr)
+            names = (*voices.list_voices("training"), *voices.list_voices("unseen"))
+        for name in names:
             v = voices.get_voice(name)
             print(f"voice      {name:18s} {v.split:9s} {v.description}")
         for c in acoustics.CONDITIONS.values():
             print(f"condition  {c.name:18s} {c.description}")
         return 0
     if not args.text or not args.out:
-        raise SystemExit("say: TEXT and --out FILE.wav are required (or --list)")
+        raise ConfigError("say needs TEXT and --out FILE.wav (or --list)")
     from s2g_bench.speech.audio import save_wav
     from s2g_bench.speech.speak import speak_command
 
@@ -73,21 +79,36 @@ def add_subcommands(subparsers: argparse._SubParsersAction) -> None:
     """Adds ``say`` and ``transcribe`` to an argparse subparsers object."""
     from s2g_bench.speech.acoustics import CONDITIONS
     from s2g_bench.speech.asr import ASR_NAMES
+    from s2g_bench.speech.speak import MAX_TEXT_CHARS
 
     say = subparsers.add_parser("say", help="speak a command to a WAV file (16 kHz mono)")
-    say.add_argument("text", nargs="?", help="the command to speak")
+    say.add_argument(
+        "text",
+        nargs="?",
+        type=bounded_text(MAX_TEXT_CHARS),
+        help=f"the command to speak (at most {MAX_TEXT_CHARS} characters)",
+    )
     say.add_argument("--voice", default="joe", help="voice name (see --list; default joe)")
     say.add_argument(
         "--condition", default="clean", choices=list(CONDITIONS), help="acoustic condition"
     )
     say.add_argument(
-        "--seed", type=int, default=0, help="seed of the voice's and the room's randomness"
+        "--seed",
+        type=seed_int,
+        default=0,
+        help="seed of the voice's and the room's randomness (0 to 2**31 - 1)",
     )
-    say.add_argument("--out", help="output WAV path")
+    say.add_argument(
+        "--out",
+        type=output_file(AUDIO_SUFFIXES),
+        help="output audio path: .wav, .flac or .ogg (16 kHz mono)",
+    )
     say.add_argument("--list", action="store_true", help="list voices and conditions")
     say.set_defaults(func=_say)
     tr = subparsers.add_parser("transcribe", help="print the transcript of an audio file")
-    tr.add_argument("file", help="audio file (WAV/FLAC/OGG; converted to 16 kHz mono)")
+    tr.add_argument(
+        "file", type=input_file, help="audio file (WAV/FLAC/OGG; converted to 16 kHz mono)"
+    )
     tr.add_argument(
         "--asr", default="whisper", choices=list(ASR_NAMES), help="which ASR (default whisper)"
     )
@@ -95,14 +116,10 @@ def add_subcommands(subparsers: argparse._SubParsersAction) -> None:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="s2g-bench", description=__doc__.splitlines()[0])
-    add_subcommands(parser.add_subparsers(dest="command", required=True))
-    args = parser.parse_args(argv)
-    try:
-        return int(args.func(args))
-    except S2GError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
+    """``say`` and ``transcribe`` alone, as :func:`s2g_bench.cli.main` runs them."""
+    from s2g_bench.cli import main as s2g_main
+
+    return s2g_main(None if argv is None else list(argv))
 
 
 if __name__ == "__main__":

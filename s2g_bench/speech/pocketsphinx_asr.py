@@ -9,7 +9,9 @@ seeded dither of 16 LSB RMS (-66 dBFS): espeak-ng's output holds runs of exact z
 break pocketsphinx's features (WER on 16 clean espeak_us_m3 commands: 61% without, 3.5% with;
 joe 2.7% either way). Compounds missing
 from the dictionary (``wineglass``) get the phones of their halves; phrases with other unknown
-words (``capsicum``) are left out of the grammar with a warning.
+words (``capsicum``) are left out of the grammar with a warning. Every clip is decoded from the
+fresh decoder's cepstral mean and noise statistics, so its transcript does not depend on what
+the decoder heard before.
 """
 
 from __future__ import annotations
@@ -46,6 +48,7 @@ class PocketsphinxASR:
         if categories is None:
             self.decoder = Decoder(samprate=SAMPLE_RATE, loglevel="FATAL", **options)
             self.mode = "lm"
+            self._cmn = self.decoder.get_cmn(False)
             return
         options = {"bestpath": False, **options}
         self.decoder = Decoder(samprate=SAMPLE_RATE, lm=None, loglevel="FATAL", **options)
@@ -69,6 +72,7 @@ class PocketsphinxASR:
             raise ConfigError(f"pocketsphinx rejected the command grammar: {exc}") from exc
         self.decoder.activate_search("commands")
         self.mode = "grammar"
+        self._cmn = self.decoder.get_cmn(False)  # the fresh decoder's cepstral mean
 
     def _add_compound(self, word: str) -> None:
         """Gives an out-of-dictionary compound (``wineglass``) the phones of its two halves."""
@@ -103,6 +107,12 @@ class PocketsphinxASR:
         x = x + DITHER * np.random.default_rng(0).standard_normal(len(x)).astype(np.float32)
         pcm = to_int16(x).tobytes()
         with self._lock:
+            # Back to a fresh decoder's state: the cepstral mean (which each utterance updates)
+            # and the noise statistics, so a clip's transcript is the same whatever was decoded
+            # before (one babble clip was "grab the mug" fresh, "pick up the felt pen" after ten
+            # others). Cheaper than a new Decoder (0.2 s a clip).
+            self.decoder.set_cmn(self._cmn)
+            self.decoder.start_stream()
             self.decoder.start_utt()
             self.decoder.process_raw(pcm, full_utt=True)
             self.decoder.end_utt()

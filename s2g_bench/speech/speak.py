@@ -20,6 +20,9 @@ CONDITION_NAMES = tuple(acoustics.CONDITIONS)
 # Fixed observation size: the longest command measured (heldout sequence of the two longest
 # object names, joe_deep) lasts 4.7 s clean, plus 0.4 s of lead-in and 0.5 s of tail.
 MAX_SPEECH_SAMPLES = 8 * SAMPLE_RATE
+# The longest command text spoken: the grammar's longest is under 100 characters; 2,000 made a
+# 102 s clip that no observation holds.
+MAX_TEXT_CHARS = 300
 
 
 def speak_command(
@@ -42,8 +45,17 @@ def speak_command(
 
     Raises:
         UnknownObjectError: for an unknown voice or condition.
+        ConfigError: for text over ``MAX_TEXT_CHARS`` characters or a negative seed.
     """
+    from s2g_bench.errors import ConfigError
+
     acoustics.get_condition(condition)  # fail fast, before synthesis
+    if len(text) > MAX_TEXT_CHARS:
+        raise ConfigError(
+            f"text to speak must be at most {MAX_TEXT_CHARS} characters, got {len(text)}"
+        )
+    if int(seed) < 0:
+        raise ConfigError(f"seed must be >= 0, got {seed}")
     clean = voices.synthesize(text, voice, seed=int(seed))
     return acoustics.apply_seeded(clean, condition, seed), SAMPLE_RATE
 

@@ -26,20 +26,33 @@ LEVEL = 0.9  # peak of every clean utterance
 
 
 def get_voice(name: str) -> Voice:
-    """Looks a voice up by name; raises :class:`UnknownObjectError` with the known names."""
+    """Looks a voice up by name; raises :class:`UnknownObjectError` with the known names (or
+    :class:`ConfigError` when the name is not built in and ``$S2G_USER_VOICES`` cannot be
+    read)."""
     user_voices.load_env_voices()
     voices = registered_voices()
     try:
         return voices[name]
     except KeyError:
+        broken = user_voices.env_voices_error()
+        if broken is not None:  # it may have been one of the file's voices
+            raise ConfigError(f"voice {name!r} is not built in, and {broken}") from None
         raise UnknownObjectError(
             f"unknown voice {name!r}; known: {', '.join(sorted(voices))}"
         ) from None
 
 
 def list_voices(split: str | None = None) -> tuple[str, ...]:
-    """Names of the registered voices, in registration order, optionally of one set."""
+    """Names of the registered voices, in registration order, optionally of one set.
+
+    Raises:
+        ConfigError: ``split`` is None or ``"user"`` and ``$S2G_USER_VOICES`` names a file
+            that cannot be read.
+    """
     user_voices.load_env_voices()
+    broken = user_voices.env_voices_error()
+    if broken is not None and split in (None, "user"):
+        raise broken
     return tuple(v.name for v in registered_voices().values() if split is None or v.split == split)
 
 

@@ -7,7 +7,8 @@ beam search of 5 at temperature 0 without Whisper's sampling fallback (its sampl
 repeat across runs; see :class:`DecodeOptions`), no conditioning on previous text (each
 command is on its own), no timestamps, no VAD (the clip is the command). An optional initial prompt (:func:`command_prompt`) gives two
 example commands and the objects' names: it roughly halves the WER (measured there and in
-``benchmarks/speech_bench.py``).
+``benchmarks/speech_bench.py``). With these settings a call keeps no state for the next: a clip
+decoded again after ten others gives the same transcript as on its first decode.
 """
 
 from __future__ import annotations

@@ -8,6 +8,8 @@ from dataclasses import replace
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from s2g_bench.argtypes import ensure_output_dir, output_dir, positive_int
+
 if TYPE_CHECKING:
     from s2g_bench.student.train import StudentTrainConfig
     from s2g_bench.train.recipe import Recipe
@@ -37,6 +39,7 @@ def _cmd_train(args: argparse.Namespace) -> int:
     from s2g_bench.train.policy import load_teacher
 
     recipe, cfg = train_config_from_args(args)
+    ensure_output_dir(args.out)  # before training, not after its first epoch
     last = train_student(cfg, progress=not args.quiet)
     if args.export:
         student = Student.from_teacher(load_teacher(cfg.teacher), cfg.model)
@@ -99,6 +102,7 @@ def _cmd_diagnose(args: argparse.Namespace) -> int:
     from s2g_bench.train.policy import load_teacher, policy_path
 
     torch.set_num_threads(args.threads)
+    ensure_output_dir(args.out)
     student = load_student(args.policy)
     card = json.loads((policy_path(args.policy) / "card.json").read_text())
     ds = GraspDataset(args.data, args.split, student.cfg.crop, student.cfg.map_scale, args.limit)
@@ -125,7 +129,7 @@ def _cmd_diagnose(args: argparse.Namespace) -> int:
 def add_subcommands(sub: argparse._SubParsersAction) -> None:
     """Adds ``train-student``, ``eval-student`` and ``diagnose`` to the parser."""
     from s2g_bench.paths import cache_dir, default_dataset_dir
-    from s2g_bench.train.cli import add_recipe_arguments
+    from s2g_bench.train.cli import THREADS, add_recipe_arguments
 
     default_data = str(default_dataset_dir())
     p = sub.add_parser(
@@ -136,18 +140,20 @@ def add_subcommands(sub: argparse._SubParsersAction) -> None:
     )
     add_recipe_arguments(p, "speech2grasp", str(cache_dir() / "runs" / "speech2grasp"))
     p.add_argument("--teacher", default=None, help="teacher policy name or folder (recipe's)")
-    p.add_argument("--speech-samples", type=int, default=None, help="first N train samples")
+    p.add_argument(
+        "--speech-samples", type=positive_int, default=None, help="first N train samples"
+    )
     p.set_defaults(func=_cmd_train)
 
     p = sub.add_parser("eval-student", help="S / U / H and [CLS] cosine of a student")
     p.add_argument("--policy", default="speech2grasp")
     p.add_argument("--data", default=default_data)
     p.add_argument("--split", default="test", choices=["train", "val", "test"])
-    p.add_argument("--limit", type=int, default=None, help="first N samples")
+    p.add_argument("--limit", type=positive_int, default=None, help="first N samples")
     p.add_argument("--voice", default=None, help="voice of the commands (default: joe)")
     p.add_argument("--condition", default=None, help="acoustic condition (default: clean)")
     p.add_argument("--camera-noise", nargs="+", default=["none"], help="none, mild, severe")
-    p.add_argument("--threads", type=int, default=2)
+    p.add_argument("--threads", type=THREADS, default=2)
     p.add_argument(
         "--no-shrink", action="store_true", help="plain LL, LH, HL: no wavelet shrinkage"
     )
@@ -159,11 +165,18 @@ def add_subcommands(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--policy", default="speech2grasp")
     p.add_argument("--data", default=default_data)
     p.add_argument("--split", default="test", choices=["train", "val", "test"])
-    p.add_argument("--limit", type=int, default=None, help="first N samples")
+    p.add_argument("--limit", type=positive_int, default=None, help="first N samples")
     p.add_argument("--voices", nargs="+", default=["all"], help="voice set or names; none")
     p.add_argument("--conditions", nargs="+", default=["all"], help="conditions, all or none")
-    p.add_argument("--grid-limit", type=int, default=100, help="samples a voice x condition cell")
-    p.add_argument("--out", default=str(cache_dir() / "diagnose"), help="folder for JSON and PNGs")
-    p.add_argument("--threads", type=int, default=2)
+    p.add_argument(
+        "--grid-limit", type=positive_int, default=100, help="samples a voice x condition cell"
+    )
+    p.add_argument(
+        "--out",
+        type=output_dir,
+        default=str(cache_dir() / "diagnose"),
+        help="folder for JSON and PNGs",
+    )
+    p.add_argument("--threads", type=THREADS, default=2)
     p.add_argument("--quiet", action="store_true")
     p.set_defaults(func=_cmd_diagnose)

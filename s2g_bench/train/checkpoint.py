@@ -4,7 +4,8 @@ A training checkpoint is ``ckpt-{epoch:03d}.safetensors`` (model weights under `
 optimizer's tensors under ``optim.``, torch's RNG state) beside ``ckpt-{epoch:03d}.json`` (the
 configs, epoch, optimizer scalars, numpy RNG state, history and the safetensors file's sha256).
 Both are written to temporary files and renamed; the JSON goes last and names the hash, so a
-checkpoint whose tensors were cut short or altered fails to load with :class:`CheckpointError`.
+checkpoint whose tensors were cut short or altered fails to load with :class:`CheckpointError`,
+and :func:`latest_checkpoint` resumes from the newest intact one.
 """
 
 from __future__ import annotations
@@ -12,6 +13,7 @@ from __future__ import annotations
 import json
 import os
 import platform
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -125,10 +127,47 @@ def save_checkpoint(
     return json_path
 
 
+def checkpoint_problem(json_path: Path) -> str | None:
+    """What is wrong with a checkpoint (its record unreadable, its tensors missing or not of
+    the recorded sha256), or None when it is intact."""
+    try:
+        record = json.loads(Path(json_path).read_text())
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        return f"unreadable record ({exc})"
+    if not isinstance(record, dict) or not all(
+        isinstance(record.get(k), str) for k in ("tensors", "sha256")
+    ):
+        return "its record names no tensors file and sha256"
+    tensors = Path(json_path).parent / record["tensors"]
+    try:
+        digest = sha256(tensors)
+    except OSError as exc:
+        return f"{tensors}: {exc.strerror}"
+    return None if digest == record["sha256"] else f"{tensors} does not match its sha256"
+
+
 def latest_checkpoint(folder: Path) -> Path | None:
-    """The JSON of the newest checkpoint in ``folder``, or None."""
+    """The JSON of the newest intact checkpoint in ``folder``, or None when there is none.
+
+    A newer checkpoint that is corrupt (:func:`checkpoint_problem`) is passed over with a
+    warning that names it, so a run resumes from the previous intact one.
+
+    Raises:
+        CheckpointError: ``folder`` holds checkpoints and none of them is intact.
+    """
     found = sorted(Path(folder).glob("ckpt-*.json"))
-    return found[-1] if found else None
+    problems = []
+    for path in reversed(found):
+        problem = checkpoint_problem(path)
+        if problem is None:
+            return path
+        problems.append(f"{path}: {problem}")
+        warnings.warn(
+            f"checkpoint {path} is corrupt ({problem}); using the previous one", stacklevel=1
+        )
+    if problems:
+        raise CheckpointError(f"no intact checkpoint in {folder}: {'; '.join(problems)}")
+    return None
 
 
 def read_checkpoint(json_path: Path) -> tuple[dict[str, Any], dict[str, torch.Tensor]]:

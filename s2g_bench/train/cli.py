@@ -6,21 +6,32 @@ from __future__ import annotations
 import argparse
 import json
 import shlex
+from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from s2g_bench.argtypes import (
+    ensure_output_dir,
+    int_range,
+    output_dir,
+    output_file,
+    positive_float,
+    positive_int,
+    seed_int,
+)
 from s2g_bench.errors import ConfigError
 
 if TYPE_CHECKING:
     from s2g_bench.train.recipe import Recipe
 
+THREADS = int_range(1, 256)
 # Flags that override one field of a recipe's config: (flag, field, type, help).
-_FIELD_FLAGS = (
-    ("--epochs", "epochs", int, "passes over the training samples"),
-    ("--batch-size", "batch_size", int, "samples a batch"),
-    ("--lr", "lr", float, "peak learning rate"),
-    ("--seed", "seed", int, "initialisation, batch-order and augmentation seed"),
-    ("--threads", "threads", int, "torch CPU threads"),
+_FIELD_FLAGS: tuple[tuple[str, str, Callable[[str], Any], str], ...] = (
+    ("--epochs", "epochs", positive_int, "passes over the training samples"),
+    ("--batch-size", "batch_size", positive_int, "samples a batch"),
+    ("--lr", "lr", positive_float, "peak learning rate"),
+    ("--seed", "seed", seed_int, "initialisation, batch-order and augmentation seed"),
+    ("--threads", "threads", THREADS, "torch CPU threads"),
 )
 
 
@@ -34,7 +45,12 @@ def add_recipe_arguments(p: argparse.ArgumentParser, default_recipe: str, defaul
         help=f"a recipe under recipes/ or a .toml path (default: {default_recipe}, the shipped one)",
     )
     p.add_argument("--data", default=str(default_dataset_dir()), help="dataset folder (generate)")
-    p.add_argument("--out", default=default_out, help="run folder (checkpoints; resumed if there)")
+    p.add_argument(
+        "--out",
+        type=output_dir,
+        default=default_out,
+        help="run folder (checkpoints; resumed if there)",
+    )
     for flag, _, kind, what in _FIELD_FLAGS:
         p.add_argument(flag, type=kind, default=None, help=f"{what} (default: the recipe's)")
     p.add_argument(
@@ -45,7 +61,9 @@ def add_recipe_arguments(p: argparse.ArgumentParser, default_recipe: str, defaul
         help="override any field of the recipe's config, dotted keys and TOML values "
         "(--set model.widths=[20,40,80,160] --set hflip=false); repeatable",
     )
-    p.add_argument("--export", default=None, help="write the final weights and card here")
+    p.add_argument(
+        "--export", type=output_dir, default=None, help="write the final weights and card here"
+    )
     p.add_argument("--quiet", action="store_true")
 
 
@@ -86,6 +104,7 @@ def _cmd_train(args: argparse.Namespace) -> int:
     extra = () if args.train_limit is None else (f"train_limit={args.train_limit}",)
     recipe = recipe_from_args(args, "teacher", extra)
     cfg = TrainConfig.from_json({**recipe.config, "data": str(args.data), "out": str(args.out)})
+    ensure_output_dir(args.out)  # before training, not after its first epoch
     last = train_teacher(cfg, progress=not args.quiet)
     if args.export:
         model = Teacher(cfg.model)
@@ -151,15 +170,19 @@ def add_subcommands(sub: argparse._SubParsersAction) -> None:
         "shipped teacher). Rerun with the same --out to resume.",
     )
     add_recipe_arguments(p, "teacher", str(cache_dir() / "runs" / "teacher"))
-    p.add_argument("--train-limit", type=int, default=None, help="use the first N train samples")
+    p.add_argument(
+        "--train-limit", type=positive_int, default=None, help="use the first N train samples"
+    )
     p.set_defaults(func=_cmd_train)
 
     p = sub.add_parser("eval-teacher", help="S / U / H of a teacher on a dataset split")
     p.add_argument("--policy", default="teacher", help="policy name under policies/ or a folder")
     p.add_argument("--data", default=default_data)
     p.add_argument("--split", default="test", choices=["train", "val", "test"])
-    p.add_argument("--threads", type=int, default=2)
-    p.add_argument("--out", default=None, help="write per-sample results (JSON) here")
+    p.add_argument("--threads", type=THREADS, default=2)
+    p.add_argument(
+        "--out", type=output_file(), default=None, help="write per-sample results (JSON) here"
+    )
     p.add_argument(
         "--camera-noise",
         nargs="*",
