@@ -66,7 +66,7 @@ def test_ground_truth_rectangles_lie_on_the_target():
         base = env.unwrapped
         mask = base.world.object_mask()
         index = info["objects"].index(info["target"])
-        for rect in info["target_grasps"]:
+        for rect in info["target_grasps"][: info["target_grasps_count"]]:
             u, v = np.rint(rect[:2]).astype(int)
             assert mask[v, u] == index
             grasp = grasp_from_rectangle(

@@ -114,7 +114,7 @@ def _episode(
             image=obs["rgb"],
             instruction=instruction,
             speech=clip(step),
-            gt_rects=info["target_grasps"],
+            gt_rects=info["target_grasps"][: info["target_grasps_count"]],
             gt_parts=tuple(info["target_grasp_parts"]),
             target_part=info["target_part"],
             step=step,

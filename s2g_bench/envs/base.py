@@ -2,7 +2,9 @@
 
 Subclasses choose the targets and the instruction (``_sample_task``) and how a step's outcome
 advances the episode (``_advance``); the base owns the world, rendering, camera noise, ground
-truth and grasp execution.
+truth and grasp execution, checks every action against the action space and keeps the
+lifecycle (``reset`` before ``step`` and ``render``, no ``step`` after the episode ended,
+nothing after ``close``).
 """
 
 from __future__ import annotations
@@ -14,11 +16,14 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from s2g_bench.envs.config import EnvConfig, make_config
+from s2g_bench.envs.actions import action_space, check_action
+from s2g_bench.envs.config import MAX_OBJECTS, EnvConfig, make_config
+from s2g_bench.envs.lifecycle import Phase, check_call
+from s2g_bench.errors import AssetError, ConfigError
 from s2g_bench.sim import humanoid
 from s2g_bench.sim.catalog import Split, categories
 from s2g_bench.sim.grasp_exec import GraspExecutor, GraspOutcome
-from s2g_bench.sim.grasp_pose import grasp_from_rectangle, in_image, validate_action
+from s2g_bench.sim.grasp_pose import grasp_from_rectangle, in_image
 from s2g_bench.sim.ground_truth import GroundTruth, all_grasps
 from s2g_bench.sim.layout import Layout, PlacedObject, Region, sample_layout
 from s2g_bench.sim.world import TabletopWorld
@@ -28,6 +33,8 @@ INSTRUCTION_CHARSET = string.ascii_letters + string.digits + " ,.'-"
 MIN_VISIBLE_PIXELS = 40  # at 224x224; scaled with the image area
 SPEECH_RATE = 16_000  # Hz, the speech observation's sample rate
 MAX_DEPTH = 100.0  # metres; the far clipping plane of the scene is nearer
+RENDER_SIZE = (480, 360)  # (width, height) pixels of render(): (360, 480, 3) uint8
+MAX_TARGET_GRASPS = 16  # rows of info["target_grasps"]; the library's objects have at most 8
 _RESAMPLE_TRIES = 20
 
 
@@ -38,13 +45,22 @@ class TabletopGraspEnv(gym.Env):
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 10}
+    min_objects = 1  # the fewest objects a scene of this env can hold
 
     def __init__(self, render_mode: str | None = None, **kwargs: Any) -> None:
         if render_mode not in (None, *self.metadata["render_modes"]):
-            raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
+            raise ConfigError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
         self.render_mode = render_mode
         self.config: EnvConfig = make_config(**{**self._default_kwargs(), **kwargs})
         cfg = self.config
+        if cfg.num_objects[0] < self.min_objects:
+            least = self.min_objects
+            raise ConfigError(
+                f"num_objects must be at least {least} for {type(self).__name__} (an integer "
+                f"or [min, max] with {least} <= min <= max <= {MAX_OBJECTS}), "
+                f"got {list(cfg.num_objects)}"
+            )
+        self._phase: Phase = "new"
         self.world = TabletopWorld(cfg.width, cfg.height, cfg.settle_time)
         self.executor = GraspExecutor(self.world, cfg.hold_time, cfg.lift_threshold)
         self.categories = categories(cast(Split, cfg.object_split))  # EnvConfig validated it
@@ -69,11 +85,7 @@ class TabletopGraspEnv(gym.Env):
             self.observation_space["speech_length"] = spaces.Box(
                 0, self.max_speech_samples, (), np.int64
             )
-        self.action_space = spaces.Box(
-            low=np.array([0, 0, -np.pi / 2, 0, 0], np.float32),
-            high=np.array([w - 1, h - 1, np.pi / 2, w, h], np.float32),
-            dtype=np.float32,
-        )
+        self.action_space = action_space(w, h)
         self.targets: tuple[str, ...] = ()  # body names, in command order
         self.target_parts: tuple[str, ...] = ()
         self.instruction = ""
@@ -113,6 +125,7 @@ class TabletopGraspEnv(gym.Env):
 
     # --- gymnasium API ----------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict | None = None):
+        check_call(self._phase, "reset")
         super().reset(seed=seed)
         rng = self.np_random
         self._noise_rng = np.random.default_rng(int(rng.integers(2**63)))
@@ -136,12 +149,12 @@ class TabletopGraspEnv(gym.Env):
             self._speech_obs = pad_to(np.clip(wave, -1.0, 1.0), self.max_speech_samples)
         self.step_index = 0
         self.results = []
+        self._phase = "running"
         return self._get_obs(), self._get_info()
 
     def step(self, action):
-        action = validate_action(action)
-        if self.step_index >= len(self.targets):
-            raise RuntimeError("step() called after the episode ended; call reset()")
+        check_call(self._phase, "step")
+        action = check_action(action, self.action_space)
         target = self.targets[self.step_index]
         outcome = self._attempt(action, target)
         result = {
@@ -152,6 +165,8 @@ class TabletopGraspEnv(gym.Env):
         }
         self.results.append(result)
         terminated = self._advance(outcome)
+        if terminated:
+            self._phase = "ended"
         self.world.go_home()
         self.world.step_for(0.1)
         self._refresh_ground_truth()
@@ -167,12 +182,17 @@ class TabletopGraspEnv(gym.Env):
         return True
 
     def render(self):
+        """The third-person view, ``(360, 480, 3)`` uint8, with ``render_mode="rgb_array"``."""
+        check_call(self._phase, "render")
         if self.render_mode == "rgb_array":
-            return self.world.render_overview()
+            return self.world.render_overview(*RENDER_SIZE)
         return None
 
     def close(self) -> None:
-        self.world.close()
+        """Frees the renderers; the env cannot be used afterwards (closing twice is fine)."""
+        if self._phase != "closed":
+            self.world.close()
+        self._phase = "closed"
 
     # --- helpers ----------------------------------------------------------------------------
     def _attempt(self, action: np.ndarray, target: str) -> GraspOutcome:
@@ -240,7 +260,11 @@ class TabletopGraspEnv(gym.Env):
         return {
             "target": self._category(target),
             "target_part": self.target_parts[i],
-            "target_grasps": gt.rects,
+            # (MAX_TARGET_GRASPS, 5), the first target_grasps_count rows valid, zeros after (a
+            # zero-width rectangle is outside the action space): a fixed shape that vector envs
+            # stack and Gymnasium's checker compares.
+            "target_grasps": self._padded(gt.rects, target),
+            "target_grasps_count": int(gt.rects.shape[0]),
             "target_grasp_parts": gt.parts,
             "objects": [o.category for o in self._objects()],
             "voice": self.voice,
@@ -252,3 +276,14 @@ class TabletopGraspEnv(gym.Env):
                 for o, gt in zip(self._objects(), self._ground_truth, strict=True)
             },
         }
+
+    def _padded(self, rects: np.ndarray, target: str) -> np.ndarray:
+        """(K, 5) rectangles as (MAX_TARGET_GRASPS, 5) float32, zeros after the K valid rows."""
+        if rects.shape[0] > MAX_TARGET_GRASPS:
+            raise AssetError(
+                f"{self._category(target)} shows {rects.shape[0]} ground-truth grasps, more than "
+                f"the {MAX_TARGET_GRASPS} rows of info['target_grasps']"
+            )
+        out = np.zeros((MAX_TARGET_GRASPS, 5), np.float32)
+        out[: rects.shape[0]] = rects
+        return out

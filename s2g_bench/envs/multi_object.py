@@ -15,26 +15,46 @@ from s2g_bench.sim.layout import Layout
 class MultiObjectEnv(TabletopGraspEnv):
     """A humanoid grasps a sequence of objects ("grasp the bear then the bottle").
 
-    ## Task Description
+    ## Description
     As ``S2G-SingleObject-v0``, with 3-6 objects on the table and a command naming 2-3 of them
     in order. Each step is one grasp attempt at the current target. A target that is held is
     taken off the table (placed on the floor out of view) and the robot returns home before the
     next observation.
 
-    ## Randomizations
-    Those of the single-object env, plus the number of targets (2 or 3) and their order.
+    ## Action Space
+    As ``S2G-SingleObject-v0``: ``Box(5,)`` float32 ``[cx, cy, angle, width, height]``, one
+    rectangle for the current target, checked the same way.
 
     ## Observation Space
-    As ``S2G-SingleObject-v0``; ``instruction`` names the whole sequence.
+    As ``S2G-SingleObject-v0`` (``rgb``, ``depth``, ``intrinsics``, ``instruction``, and with
+    speech ``speech``, ``speech_length``); ``instruction`` names the whole sequence.
 
-    ## Action Space
-    As ``S2G-SingleObject-v0``: one rectangle for the current target.
+    ## Rewards
+    1.0 for each step whose attempt succeeds (as in the single-object env, for the current
+    target), 0.0 otherwise.
 
-    ## Success Conditions
-    A step succeeds as in the single-object env for the current target. The episode terminates
-    at the first failed step or when every target is held in order; ``info["episode_success"]``
-    is True only then, and ``info["per_target"]`` lists each attempted target's result.
+    ## Starting State / Randomizations
+    Those of the single-object env, plus the number of targets (2 or 3) and their order.
+
+    ## Episode End
+    The episode terminates at the first failed step or when every target is held in order.
+    ``step`` after that raises ``ResetNeededError``, as in the single-object env.
+
+    ## Info
+    The single-object env's keys, for the current target, plus ``targets`` (categories in
+    order), ``target_index``, ``per_target`` (each attempted target's result) and
+    ``episode_success`` (True only when every target was held in order).
+
+    ## Arguments
+    As ``S2G-SingleObject-v0``; ``num_objects`` defaults to ``[3, 6]`` and its minimum must be
+    at least 3.
+
+    ## Version History
+    * v0: initial version; as ``S2G-SingleObject-v0``'s, and ``step`` after the episode ended
+      now raises (it used to go on stepping and paying rewards).
     """
+
+    min_objects = 3
 
     def _default_kwargs(self) -> dict:
         return {"num_objects": (3, 6)}

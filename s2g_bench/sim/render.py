@@ -19,6 +19,7 @@ from s2g_bench.errors import ConfigError, RenderBackendError
 
 _BACKENDS = ("egl", "osmesa")
 _LIVE: weakref.WeakSet = weakref.WeakSet()
+_GL_PID: int | None = None  # the process that started OpenGL first; a fork inherits it
 
 
 @atexit.register
@@ -34,6 +35,14 @@ def _make_gl_context(width: int, height: int):
     The backend class is imported here rather than through ``mujoco.gl_context``, which reads
     ``MUJOCO_GL`` once at ``import mujoco`` and so misses a value set after that import.
     """
+    global _GL_PID
+    if _GL_PID is not None and _GL_PID != os.getpid():
+        raise RenderBackendError(
+            f"OpenGL was started in process {_GL_PID} before this process was forked from it, "
+            "and a GL context does not survive a fork (rendering would hang): start worker "
+            "processes with the 'spawn' or 'forkserver' context (for the S2G envs, "
+            "gym.make_vec(env_id, num_envs=n) does; see docs/envs.md)"
+        )
     backend = os.environ.get("MUJOCO_GL", "") or "egl"
     if backend not in _BACKENDS:
         raise RenderBackendError(
@@ -57,6 +66,7 @@ def _make_gl_context(width: int, height: int):
             f"could not start an offscreen OpenGL context with MUJOCO_GL={backend}: {exc!r}. "
             f"Install the backend ({hint}) or try MUJOCO_GL={other}."
         ) from exc
+    _GL_PID = _GL_PID or os.getpid()
     return ctx
 
 

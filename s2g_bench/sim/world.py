@@ -31,7 +31,8 @@ class TabletopWorld:
     def __init__(self, width: int = 224, height: int = 224, settle_time: float = 0.3) -> None:
         self.width, self.height = width, height
         self.settle_time = settle_time
-        self.renderer = OffscreenRenderer(width, height)
+        # Made on first use, not here: a process forked before then starts with no GL context.
+        self.renderer: OffscreenRenderer | None = None
         self._overview: OffscreenRenderer | None = None
         self.spec: mujoco.MjSpec | None = None
         self.model: mujoco.MjModel | None = None
@@ -62,7 +63,7 @@ class TabletopWorld:
             self._geom_object[self.model.geom_bodyid == self.object_bodies[obj.name]] = index
         humanoid.set_home(self.model, self.data)
         mujoco.mj_forward(self.model, self.data)
-        self.renderer.set_model(self.model, self.spec)
+        self._head().set_model(self.model, self.spec)
         if self._overview is not None:
             self._overview.set_model(self.model, self.spec)
         self.step_for(self.settle_time)
@@ -136,13 +137,19 @@ class TabletopWorld:
     # --- rendering ------------------------------------------------------------------------
     def observe(self) -> tuple[np.ndarray, np.ndarray]:
         """Head-camera RGB (H, W, 3) uint8 and depth (H, W) float32 metres."""
-        return self.renderer.rgb_depth(self.data, humanoid.HEAD_CAMERA)
+        return self._head().rgb_depth(self.data, humanoid.HEAD_CAMERA)
 
     def object_mask(self) -> np.ndarray:
         """(H, W) int32: index of the layout object seen at each pixel, -1 for anything else."""
-        geoms = self.renderer.segmentation(self.data, humanoid.HEAD_CAMERA)
+        geoms = self._head().segmentation(self.data, humanoid.HEAD_CAMERA)
         lut = np.concatenate([self._geom_object, [-1]])
         return lut[np.where(geoms < 0, len(lut) - 1, geoms)]
+
+    def _head(self) -> OffscreenRenderer:
+        """The head camera's renderer, made on first use."""
+        if self.renderer is None:
+            self.renderer = OffscreenRenderer(self.width, self.height)
+        return self.renderer
 
     def render_overview(self, width: int = 480, height: int = 360) -> np.ndarray:
         """Third-person RGB view (H, W, 3) uint8 for ``render_mode="rgb_array"``."""
@@ -156,6 +163,7 @@ class TabletopWorld:
         return rgb
 
     def close(self) -> None:
-        self.renderer.close()
+        if self.renderer is not None:
+            self.renderer.close()
         if self._overview is not None:
             self._overview.close()

@@ -164,7 +164,11 @@ class RerunRecorder(gym.Wrapper):
         rec.log("camera/depth", rr.DepthImage(obs["depth"], meter=1.0))
         rec.log(
             "camera/grasp/ground_truth",
-            rr.LineStrips2D(rect_strips(info["target_grasps"]), colors=[60, 220, 60], radii=0.6),
+            rr.LineStrips2D(
+                rect_strips(info["target_grasps"][: info["target_grasps_count"]]),
+                colors=[60, 220, 60],
+                radii=0.6,
+            ),
         )
         rec.log("command", rr.TextDocument(str(obs["instruction"])))
         if base.targets:
