@@ -107,7 +107,7 @@ class Worker:
         out = policy.act(inp.visible_to(policy.modality))
         if not np.all(np.isfinite(out.rect)):  # the env would reject it; score it as a miss
             out = PolicyOutput(
-                np.array([-1, -1, 0, 0, 0], np.float32),
+                NO_GRASP.copy(),
                 None,
                 out.transcript,
                 out.cls_ms,
