@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 
 from s2g_bench.bench.suites import Condition, Suite
+from s2g_bench.envs.actions import NO_GRASP
 from s2g_bench.policies.base import GraspPolicy, PolicyInput, PolicyOutput
 from s2g_bench.seeding import stable_seed
 
