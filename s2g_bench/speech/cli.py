@@ -113,14 +113,3 @@ def add_subcommands(subparsers: argparse._SubParsersAction) -> None:
         "--asr", default="whisper", choices=list(ASR_NAMES), help="which ASR (default whisper)"
     )
     tr.set_defaults(func=_transcribe)
-
-
-def main(argv: Sequence[str] | None = None) -> int:
-    """``say`` and ``transcribe`` alone, as :func:`s2g_bench.cli.main` runs them."""
-    from s2g_bench.cli import main as s2g_main
-
-    return s2g_main(None if argv is None else list(argv))
-
-
-if __name__ == "__main__":
-    sys.exit(main())
