@@ -110,8 +110,28 @@ def aggregate(rows: Sequence[dict], cards: dict[str, dict] | None = None) -> lis
     return out
 
 
+def throughput_stats(rows: Sequence[dict]) -> dict[str, Any]:
+    """Items per second of one policy's detection rows, from their ``amortized_latency_ms``
+    (:mod:`~s2g_bench.bench.detection`): over every row (``items_per_s``), over the rows scored
+    one at a time (``single_items_per_s``) and over the batched ones (``batched_items_per_s``),
+    None where there are none; and ``batched_items``, how many rows were batched."""
+    timed = [r for r in rows if r.get("amortized_latency_ms") is not None]
+
+    def rate(group: list[dict]) -> float | None:
+        total = sum(r["amortized_latency_ms"] for r in group)
+        return round(1e3 * len(group) / total, 2) if group and total > 0 else None
+
+    return {
+        "batched_items": sum(bool(r.get("batched")) for r in timed),
+        "items_per_s": rate(timed),
+        "single_items_per_s": rate([r for r in timed if not r.get("batched")]),
+        "batched_items_per_s": rate([r for r in timed if r.get("batched")]),
+    }
+
+
 def latency_table(rows: Sequence[dict]) -> list[dict[str, Any]]:
-    """Latency per (policy, metric) over every condition and re-run of the run."""
+    """Latency per (policy, metric) over every condition and re-run of the run, and for
+    detection the throughput (:func:`throughput_stats`)."""
     out = []
     for (policy, metric), group in _group(rows, ("policy", "metric")).items():
         out.append(
@@ -121,6 +141,7 @@ def latency_table(rows: Sequence[dict]) -> list[dict[str, Any]]:
                 "n": len(group),
                 **latency_stats((r["cls_latency_ms"] for r in group), "cls_latency_ms"),
                 **latency_stats((r["latency_ms"] for r in group), "latency_ms"),
+                **(throughput_stats(group) if metric == "detection" else {}),
             }
         )
     return out

@@ -23,6 +23,7 @@ from s2g_bench.argtypes import (
     positive_int,
     seed_int,
 )
+from s2g_bench.device import device_type
 
 DEFAULT_OUT = "out"  # git-ignored
 
@@ -47,6 +48,8 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
         seed=args.seed,
         items=args.items,
         episodes=args.episodes,
+        batch_size=args.batch_size,
+        device=args.device,
     )
     if added:  # run beside the suite's (or --policies') own
         suite = suite.override(policies=[*suite.policies, *added])
@@ -116,6 +119,19 @@ def add_subcommands(sub: argparse._SubParsersAction) -> None:
         type=positive_int,
         default=None,
         help="replace execution.episodes (per object split)",
+    )
+    p.add_argument(
+        "--batch-size",
+        type=positive_int,
+        default=None,
+        help="replace detection.batch_size: items a policy scores a call (1: one at a time)",
+    )
+    p.add_argument(
+        "--device",
+        type=device_type,
+        default=None,
+        metavar="{auto,cpu,cuda}",
+        help="where the networks run (default: the suite's, cpu); auto: cuda when available",
     )
     p.add_argument("--list", action="store_true", help="list the suites and exit")
     p.add_argument("--quiet", action="store_true", help="no progress bars")

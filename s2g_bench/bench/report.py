@@ -3,7 +3,8 @@
 Tables, paper style: per metric, policies down and conditions across with ``S / U / H`` (mean
 +- std over re-runs), or for a grid of many conditions one voice x acoustic matrix of H
 (detection) or success (execution) per policy; a long table with every figure; latencies (median and p95 from speech or
-text to [CLS] and to the grasp); execution failures. Plots: H (detection) and success
+text to [CLS] and to the grasp); detection throughput (items per second, one at a time and
+batched); execution failures. Plots: H (detection) and success
 (execution) per policy and condition, and latency per policy.
 """
 
@@ -135,6 +136,32 @@ def _plot_latency(latency: list[dict], path: Path) -> bool:
     return True
 
 
+def _throughput_table(latency: list[dict]) -> list[str]:
+    """Detection items per second per policy, one at a time and batched (none: no table)."""
+    rows = [r for r in latency if r["metric"] == "detection" and r.get("items_per_s")]
+    if not rows:
+        return []
+
+    def ratio(r: dict) -> str:
+        one, many = r.get("single_items_per_s"), r.get("batched_items_per_s")
+        return f"{many / one:.2f}x" if one and many else "-"
+
+    head = ["policy", "items", "batched", "items/s one at a time", "items/s batched", "ratio"]
+    lines = [
+        [
+            r["policy"],
+            str(r["n"]),
+            str(r["batched_items"]),
+            _f(r["single_items_per_s"], 1),
+            _f(r["batched_items_per_s"], 1),
+            ratio(r),
+        ]
+        for r in rows
+    ]
+    intro = "Wall time of the policy's calls (a batched call's shared by its items), per item."
+    return ["", "## Detection throughput", "", intro, "", *_table(head, lines)]
+
+
 def write_report(
     results: dict[str, Any], out: str | Path, run: dict[str, Any] | None = None
 ) -> Path:
@@ -207,6 +234,7 @@ def write_report(
     )
     if _plot_latency(latency, out / "latency.png"):
         lines += ["", "![latency](latency.png)"]
+    lines += _throughput_table(latency)
     path = out / "report.md"
     path.write_text("\n".join(lines) + "\n")
     return path

@@ -6,7 +6,9 @@ condition, re-run) and shared, so the policies are timed side by side; each poli
 only what its modality may see (text, speech or, for oracles, the ground truth: see
 :meth:`~s2g_bench.policies.base.PolicyInput.visible_to`). All randomness comes
 from :func:`item_seed` of (suite seed, re-run, item, ...), never from the order of calls, so a
-unit gives the same rows in any process (``--workers 1`` or 2).
+unit gives the same rows in any process (``--workers 1`` or 2). The policies' networks run on
+the suite's ``device`` (:mod:`s2g_bench.device`), and a batched policy on chunks of the
+suite's ``detection.batch_size``.
 """
 
 from __future__ import annotations
@@ -19,6 +21,7 @@ import numpy as np
 
 from s2g_bench.bench.suites import Condition, Suite
 from s2g_bench.envs.actions import NO_GRASP
+from s2g_bench.errors import ConfigError
 from s2g_bench.policies.base import GraspPolicy, PolicyInput, PolicyOutput
 from s2g_bench.seeding import stable_seed
 
@@ -61,10 +64,15 @@ class Worker:
     """
 
     def __init__(self, suite: Suite, dataset: str | None, out: str) -> None:
+        from s2g_bench.device import resolve_device
         from s2g_bench.policies.registry import load_policy
 
         self.suite, self.out = suite, Path(out)
+        self.device = resolve_device(suite.device)
         self.policies: list[GraspPolicy] = [load_policy(n) for n in suite.policies]
+        for policy in self.policies:
+            policy.to(self.device)
+            policy.batch_size = suite.detection.batch_size
         self.listens = any(p.modality == "speech" for p in self.policies)
         self._dataset_root = dataset
         self._dataset: Any = None
@@ -105,16 +113,16 @@ class Worker:
     def act(self, policy: GraspPolicy, inp: PolicyInput) -> PolicyOutput:
         """``policy.act`` on what its modality may see (:meth:`PolicyInput.visible_to`), with
         a non-finite rectangle replaced by one outside the image."""
-        out = policy.act(inp.visible_to(policy.modality))
-        if not np.all(np.isfinite(out.rect)):  # the env would reject it; score it as a miss
-            out = PolicyOutput(
-                NO_GRASP.copy(),
-                None,
-                out.transcript,
-                out.cls_ms,
-                out.grasp_ms,
+        return _finite(policy.act(inp.visible_to(policy.modality)))
+
+    def act_batch(self, policy: GraspPolicy, inps: list[PolicyInput]) -> list[PolicyOutput]:
+        """:meth:`act` for several inputs in one ``policy.act_batch`` call."""
+        outs = policy.act_batch([inp.visible_to(policy.modality) for inp in inps])
+        if len(outs) != len(inps):
+            raise ConfigError(
+                f"policy {policy.name!r}: act_batch gave {len(outs)} outputs for {len(inps)} inputs"
             )
-        return out
+        return [_finite(out) for out in outs]
 
     def row(self, kind: str, policy: GraspPolicy, cond: Condition, rerun: int) -> dict:
         """The identifying fields every per-episode row starts with."""
@@ -162,3 +170,11 @@ class Worker:
             env.close()
         for p in self.policies:
             p.close()
+
+
+def _finite(out: PolicyOutput) -> PolicyOutput:
+    """``out``, or, for a non-finite rectangle (the env would reject it), ``NO_GRASP``, scored
+    as a miss."""
+    if np.all(np.isfinite(out.rect)):
+        return out
+    return PolicyOutput(NO_GRASP.copy(), None, out.transcript, out.cls_ms, out.grasp_ms)

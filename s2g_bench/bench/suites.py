@@ -16,13 +16,17 @@ dataset's test split, and execution of ``episodes`` episodes per object split in
     # camera = ["none"]
     [detection]
     items = 100            # 0 skips detection
+    batch_size = 16        # items a policy scores a call (1: one at a time, as before)
+    latency_every = 4      # every 4th item is also timed alone, for the latency table
     [execution]
     env = "S2G-SingleObject-v0"
     episodes = 3           # per object split; 0 skips execution
     object_splits = ["seen", "unseen"]
 
-:meth:`Suite.override` applies the command line's ``--reruns --policies --voices
---conditions --camera-noise --seed --items --episodes``.
+A suite may also say where its networks run (``device = "cpu"``, the default, ``"cuda"`` or
+``"auto"``; :mod:`s2g_bench.device`). :meth:`Suite.override` applies the command line's
+``--reruns --policies --voices --conditions --camera-noise --seed --items --episodes
+--batch-size --device``.
 """
 
 from __future__ import annotations
@@ -40,7 +44,7 @@ from s2g_bench.paths import tasks_dir
 
 CAMERA_LEVELS = ("none", "mild", "severe")
 _TOP_KEYS = {"name", "description", "seed", "reruns", "policies", "conditions", "grid"}
-_TOP_KEYS |= {"detection", "execution"}
+_TOP_KEYS |= {"detection", "execution", "device"}
 
 
 @dataclass(frozen=True)
@@ -75,14 +79,26 @@ class DetectionConfig:
         items: How many test samples, from the first; 0 skips detection.
         dataset: Dataset folder; "" uses the default 15K dataset when it holds enough test
             samples, else generates a test-only one under ``.cache/datasets/``.
+        batch_size: Items a policy scores in one call
+            (:meth:`~s2g_bench.policies.base.GraspPolicy.act_batch`); 1 scores every item
+            alone, as before batching.
+        latency_every: Test item ``i`` with ``i % latency_every == 0`` is scored by a single
+            ``act`` call under every condition, timed for the latency table; the others in
+            batches (with ``batch_size`` 1 every item is timed).
     """
 
     items: int = 0
     dataset: str = ""
+    batch_size: int = 16
+    latency_every: int = 4
 
     def __post_init__(self) -> None:
         if self.items < 0:
             raise ConfigError(f"detection.items must be >= 0, got {self.items}")
+        for name in ("batch_size", "latency_every"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+                raise ConfigError(f"detection.{name} must be a whole number >= 1, got {value!r}")
 
 
 @dataclass(frozen=True)
@@ -126,9 +142,13 @@ class Suite:
     reruns: int = 1
     detection: DetectionConfig = field(default_factory=DetectionConfig)
     execution: ExecutionConfig = field(default_factory=ExecutionConfig)
+    device: str = "cpu"
 
     def __post_init__(self) -> None:
+        from s2g_bench.device import check_device_name
         from s2g_bench.policies.registry import check_known
+
+        check_device_name(self.device)
 
         if self.reruns < 1:
             raise ConfigError(f"reruns must be >= 1, got {self.reruns}")
@@ -157,6 +177,8 @@ class Suite:
         seed: int | None = None,
         items: int | None = None,
         episodes: int | None = None,
+        batch_size: int | None = None,
+        device: str | None = None,
     ) -> Suite:
         """A copy with the given fields replaced.
 
@@ -179,6 +201,10 @@ class Suite:
             s = replace(s, detection=replace(s.detection, items=items))
         if episodes is not None:
             s = replace(s, execution=replace(s.execution, episodes=episodes))
+        if batch_size is not None:
+            s = replace(s, detection=replace(s.detection, batch_size=batch_size))
+        if device is not None:
+            s = replace(s, device=device)
         return s
 
 
@@ -234,6 +260,7 @@ def parse_suite(data: dict[str, Any], where: str = "suite") -> Suite:
         execution=config_from_dict(
             ExecutionConfig, data.get("execution", {}), f"{where}: [execution]"
         ),
+        device=str(data.get("device", "cpu")),
     )
 
 

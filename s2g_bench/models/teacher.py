@@ -110,7 +110,12 @@ class TeacherConfig:
 
 
 class Teacher(nn.Module):
-    """See the module docstring. Inputs: images (B, 3, 224, 224) uint8 or float in [0, 1]."""
+    """See the module docstring. Inputs: images (B, 3, 224, 224) uint8 or float in [0, 1].
+
+    The network may sit on any device (``model.to("cuda")``); images and text tokens may come
+    from the CPU: :meth:`preprocess` moves the crop and :meth:`text_tokens` the tokens to the
+    model's device (a no-op on the CPU), and outputs stay on the device.
+    """
 
     def __init__(self, cfg: TeacherConfig | None = None) -> None:
         super().__init__()
@@ -134,17 +139,26 @@ class Teacher(nn.Module):
                 f"the teacher reads (B, 3, H, W) RGB images, got {tuple(images.shape)}"
             )
         top, left, h, w = self.cfg.crop
-        x = images[..., top : top + h, left : left + w]
+        x = images[..., top : top + h, left : left + w].to(self.device)
         x = x.float() / 255.0 if x.dtype == torch.uint8 else x.float()
         return x - 0.5
 
-    def text_tokens(self, texts: Sequence[str]) -> tuple[torch.Tensor, torch.Tensor]:
-        """Frozen MiniLM token features (B, T, 384) and mask (B, T); the empty text's for
-        every text without language."""
+    @property
+    def device(self) -> torch.device:
+        """Where the network's weights are."""
+        return self.head.out.weight.device
+
+    def text_tokens(
+        self, texts: Sequence[str], batched: bool = False
+    ) -> tuple[torch.Tensor, torch.Tensor]:
+        """Frozen MiniLM token features (B, T, 384) and mask (B, T) on the model's device; the
+        empty text's for every text without language. ``batched``: the batched policies' path
+        (:meth:`~s2g_bench.models.text_encoder.TextEncoder.tokens`)."""
         from s2g_bench.models.text_encoder import shared_text_encoder
 
         texts = list(texts) if self.cfg.use_language else [""] * len(texts)
-        return shared_text_encoder().tokens(texts)
+        tokens, mask = shared_text_encoder().tokens(texts, batched=batched)
+        return tokens.to(self.device), mask.to(self.device)
 
     def encode_image(self, images: torch.Tensor) -> list[torch.Tensor]:
         """Encoder features [H/2, H/4, H/8, H/16] of the preprocessed crop."""
@@ -156,6 +170,21 @@ class Teacher(nn.Module):
         """Fused [CLS] (B, 384) of a token sequence (B, T, 384) with mask (B, T) and the
         image's bottleneck ``feats[3]``."""
         return self.fusion(tokens, mask, feats[3])
+
+    def image_memory(self, feats: list[torch.Tensor]) -> list[tuple[torch.Tensor, torch.Tensor]]:
+        """The fusion's per-layer keys and values of the bottleneck ``feats[3]``
+        (:meth:`Fusion.image_memory`): computed once per image, shared by its commands."""
+        return self.fusion.image_memory(feats[3])
+
+    def cls_from_memory(
+        self,
+        tokens: torch.Tensor,
+        mask: torch.Tensor,
+        memory: list[tuple[torch.Tensor, torch.Tensor]],
+    ) -> torch.Tensor:
+        """:meth:`encode_cls` from an :meth:`image_memory` (rows gathered per token sequence),
+        equal to float rounding."""
+        return self.fusion.cls_from_memory(tokens, mask, memory)
 
     def text_query(self, tokens: torch.Tensor, mask: torch.Tensor) -> torch.Tensor:
         """(B, 384) the fusion's image-free [CLS] query (:meth:`Fusion.query`) of a token
@@ -218,7 +247,7 @@ class Teacher(nn.Module):
         """
         feats = self.encode_image(images)
         if image_index is not None:
-            feats = [f[image_index] for f in feats]
+            feats = [f[image_index.to(f.device)] for f in feats]
         if cls is None:
             if tokens is None or mask is None:
                 raise ConfigError("pass tokens and mask, or cls")

@@ -3,6 +3,12 @@
 ``tokens(texts)`` gives the last hidden state (B, T, 384) and a mask (B, T), padded to the
 longest text of the batch. Each text is encoded once and cached (the encoder is frozen), so a
 training run pays ~6 ms per unique instruction, not per sample.
+
+``tokens(texts, batched=True)`` is the batched policies' path: texts not yet seen are encoded
+in groups of equal token count (so no text is padded), each group in chunks of exactly
+``TEXT_CHUNK`` texts (the last one filled by repeating a text), into a cache of its own; a
+text's features then do not depend on the texts encoded beside it, and the single-text path's
+cache (what ``act`` and training read) is left as it was.
 """
 
 from __future__ import annotations
@@ -12,6 +18,8 @@ from collections.abc import Sequence
 import torch
 
 from s2g_bench.errors import ConfigError
+
+TEXT_CHUNK = 4  # texts of one token count encoded together on the batched path
 
 
 def mean_pool(tokens: torch.Tensor, mask: torch.Tensor) -> torch.Tensor:
@@ -38,6 +46,7 @@ class TextEncoder:
         for p in self.model.parameters():
             p.requires_grad_(False)
         self.cache: dict[str, torch.Tensor] = {}
+        self.batched_cache: dict[str, torch.Tensor] = {}
 
     @torch.no_grad()
     def _encode(self, texts: list[str]) -> None:
@@ -47,12 +56,35 @@ class TextEncoder:
             n = int(batch["attention_mask"][i].sum())
             self.cache[text] = hidden[i, :n].float().clone()
 
-    def tokens(self, texts: Sequence[str]) -> tuple[torch.Tensor, torch.Tensor]:
-        """Token features (B, T, 384) float32 and mask (B, T) bool of ``texts``."""
-        todo = sorted({t for t in texts if t not in self.cache})
-        for i in range(0, len(todo), 64):
-            self._encode(todo[i : i + 64])
-        feats = [self.cache[t] for t in texts]
+    @torch.no_grad()
+    def _encode_by_length(self, texts: list[str]) -> None:
+        """Encodes ``texts`` into :attr:`batched_cache`, in chunks of ``TEXT_CHUNK`` texts of
+        one token count (none padded; a short chunk repeats its last text)."""
+        groups: dict[int, list[str]] = {}
+        for text in texts:
+            groups.setdefault(len(self.tokenizer(text)["input_ids"]), []).append(text)
+        for group in groups.values():
+            for i in range(0, len(group), TEXT_CHUNK):
+                chunk = group[i : i + TEXT_CHUNK]
+                filled = chunk + [chunk[-1]] * (TEXT_CHUNK - len(chunk))
+                batch = self.tokenizer(filled, return_tensors="pt")
+                hidden = self.model(**batch).last_hidden_state  # (TEXT_CHUNK, T, 384)
+                for k, text in enumerate(chunk):
+                    self.batched_cache[text] = hidden[k].float().clone()
+
+    def tokens(
+        self, texts: Sequence[str], batched: bool = False
+    ) -> tuple[torch.Tensor, torch.Tensor]:
+        """Token features (B, T, 384) float32 and mask (B, T) bool of ``texts`` (``batched``:
+        from the batched path's cache, see the module docstring)."""
+        cache = self.batched_cache if batched else self.cache
+        todo = sorted({t for t in texts if t not in cache})
+        if batched:
+            self._encode_by_length(todo)
+        else:
+            for i in range(0, len(todo), 64):
+                self._encode(todo[i : i + 64])
+        feats = [cache[t] for t in texts]
         length = max(f.shape[0] for f in feats)
         out = torch.zeros(len(feats), length, feats[0].shape[1])
         mask = torch.zeros(len(feats), length, dtype=torch.bool)

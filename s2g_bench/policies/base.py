@@ -18,6 +18,16 @@ point returns, or one given to ``evaluate --policy-dir`` (:mod:`s2g_bench.polici
 ``loader``          ``"module:function"``, the function that builds the policy
 ==================  ==========================================================================
 
+Batches: :meth:`GraspPolicy.act_batch` scores a list of inputs in one call (the evaluator's
+detection metric calls it with ``detection.batch_size`` inputs). By default it loops over
+``act``; the learned policies override it to stack the images, text tokens, Whisper tokens and
+decoder passes, in fixed chunks of :attr:`GraspPolicy.batch_size` (the last one padded by
+repeating its last input), so an input's rectangle does not depend on the other inputs of the
+call: the same item gets the same floats in any batch, unit or worker. A batched output's
+``cls_ms`` is None and its ``grasp_ms`` is its share of the call's time; latency is timed on
+single ``act`` calls only. :meth:`GraspPolicy.to` moves a policy's networks to a device
+(:mod:`s2g_bench.device`).
+
 Latencies, both from the moment ``act`` is called, in milliseconds:
 
 * ``cls_ms``: speech or text in, to the fused [CLS] (for a cascade: transcription, text
@@ -42,12 +52,16 @@ from __future__ import annotations
 
 import abc
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from s2g_bench.errors import ConfigError
+
+if TYPE_CHECKING:
+    import torch
 
 MODALITIES = ("text", "speech", "oracle", "none")
 
@@ -150,10 +164,34 @@ class GraspPolicy(abc.ABC):
     def act(self, inp: PolicyInput) -> PolicyOutput:
         """The grasp for one input (see the module docstring for the timings)."""
 
+    batch_size: int = 16  # the chunk a batched network runs on (act_batch pads to it)
+
+    @property
+    def batches(self) -> bool:
+        """Whether the policy scores batches its own way (overrides :meth:`act_batch`)."""
+        return type(self).act_batch is not GraspPolicy.act_batch
+
+    def act_batch(self, inps: Sequence[PolicyInput]) -> list[PolicyOutput]:
+        """The grasps for several inputs, in order (see the module docstring); by default
+        one :meth:`act` call each."""
+        return [self.act(inp) for inp in inps]
+
+    def to(self, device: str | torch.device) -> GraspPolicy:
+        """Moves the policy's networks to ``device`` (nothing to move by default); returns
+        the policy."""
+        return self
+
+    def clear_caches(self) -> None:  # noqa: B027  (an optional hook, not abstract)
+        """Forgets what the policy keeps between calls (transcripts, Whisper tokens), to time
+        cold calls (``benchmarks/throughput.py``); nothing by default."""
+
     def warm_up(self, inp: PolicyInput) -> None:
         """One untimed call, so that lazy loading (text encoder, ASR) is not counted as
-        latency; the evaluator calls it once per process with a spoken "grasp the mug"."""
+        latency, and one batched call for a policy that :attr:`batches`; the evaluator calls
+        it once per process with a spoken "grasp the mug"."""
         self.act(inp)
+        if self.batches:
+            self.act_batch([inp, inp])
 
     def close(self) -> None:  # noqa: B027  (an optional hook, not abstract)
         """Releases what the policy holds (nothing by default)."""

@@ -13,6 +13,7 @@ from __future__ import annotations
 import hashlib
 import re
 import time
+from collections.abc import Sequence
 from functools import lru_cache
 from pathlib import Path
 from typing import Any
@@ -107,9 +108,46 @@ class TeacherPolicy(GraspPolicy):
         tokens, mask = self.teacher.text_tokens([command])
         cls = self.teacher.encode_cls(feats, tokens, mask)
         cls_ms = elapsed_ms(start) + asr_ms
-        maps = self.teacher.decode(feats, cls).numpy()  # (1, 4, h, w)
+        maps = self.teacher.decode(feats, cls).cpu().numpy()  # (1, 4, h, w)
         rect = maps_to_image_rects(maps, self.teacher.cfg)[0]
         return PolicyOutput(rect, maps[0], transcript, cls_ms, elapsed_ms(start) + asr_ms)
+
+    def act_batch(self, inps: Sequence[PolicyInput]) -> list[PolicyOutput]:
+        """The grasps of several inputs: each clip transcribed (once per waveform), the
+        distinct images encoded once, the commands' tokens, [CLS] and maps stacked
+        (:func:`~s2g_bench.policies.batching.detect_batch`); ``grasp_ms`` is each input's
+        share of the call."""
+        from s2g_bench.policies.batching import detect_batch
+
+        if not inps:
+            return []
+        start = time.perf_counter()
+        for inp in inps:
+            image_batch(self.name, inp.image)  # the size check, before paying for the ASR
+        heard = [
+            None if self.asr is None else self._transcribe(i.speech, i.sample_rate)[0] for i in inps
+        ]
+        commands = [
+            sub_command(i.instruction if t is None else t, i.step)
+            for i, t in zip(inps, heard, strict=True)
+        ]
+
+        def tokens_fn(pairs: list[int]) -> tuple[torch.Tensor, torch.Tensor]:
+            return self.teacher.text_tokens([commands[p] for p in pairs], batched=True)
+
+        images = [i.image for i in inps]
+        maps, rects = detect_batch(self.teacher, images, tokens_fn, self.batch_size)
+        share = elapsed_ms(start) / len(inps)
+        return [PolicyOutput(rects[k], maps[k], heard[k], None, share) for k in range(len(inps))]
+
+    def clear_caches(self) -> None:
+        """Forgets the transcripts (the shared text encoder's features are its own)."""
+        self._heard.clear()
+
+    def to(self, device: str | torch.device) -> TeacherPolicy:
+        """Moves the teacher (shared by the policies of one detector) to ``device``."""
+        self.teacher.to(device)
+        return self
 
 
 def load(name: str, folder: Path, card: dict[str, Any]) -> TeacherPolicy:

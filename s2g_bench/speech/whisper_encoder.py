@@ -183,7 +183,13 @@ class WhisperSpeechEncoder(nn.Module):
         return torch.stack([self(c, sample_rate) for c in clips])
 
 
+def get_encoder(k: int = 8, pad_seconds: float = 1.0, device: str = "cpu") -> WhisperSpeechEncoder:
+    """A process-wide encoder per (k, pad_seconds, device) (~0.3 s to load): weights read on
+    the CPU, then moved to ``device``; its tokens come out there."""
+    return _encoder(int(k), float(pad_seconds), str(device))
+
+
 @lru_cache(maxsize=4)
-def get_encoder(k: int = 8, pad_seconds: float = 1.0) -> WhisperSpeechEncoder:
-    """A process-wide encoder per (k, pad_seconds) (~0.3 s to load)."""
-    return WhisperSpeechEncoder(k, pad_seconds)
+def _encoder(k: int, pad_seconds: float, device: str) -> WhisperSpeechEncoder:
+    encoder = WhisperSpeechEncoder(k, pad_seconds)
+    return encoder if device == "cpu" else encoder.to(device)

@@ -9,6 +9,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from s2g_bench.argtypes import ensure_output_dir, output_dir, positive_int
+from s2g_bench.device import add_device_argument
 
 if TYPE_CHECKING:
     from s2g_bench.student.train import StudentTrainConfig
@@ -40,7 +41,7 @@ def _cmd_train(args: argparse.Namespace) -> int:
 
     recipe, cfg = train_config_from_args(args)
     ensure_output_dir(args.out)  # before training, not after its first epoch
-    last = train_student(cfg, progress=not args.quiet)
+    last = train_student(cfg, progress=not args.quiet, device=args.device)
     if args.export:
         student = Student.from_teacher(load_teacher(cfg.teacher), cfg.model)
         record = load_checkpoint(last, student)
@@ -59,13 +60,14 @@ def _cmd_eval(args: argparse.Namespace) -> int:
     import torch
 
     from s2g_bench.data.dataset import GraspDataset
+    from s2g_bench.device import resolve_device
     from s2g_bench.student.evaluate import evaluate_student, sample_tokens
     from s2g_bench.student.kd import teacher_cls_table
     from s2g_bench.student.policy import load_student
     from s2g_bench.train.policy import load_teacher, policy_path, update_card
 
     torch.set_num_threads(args.threads)
-    student = load_student(args.policy)
+    student = load_student(args.policy).to(resolve_device(args.device))
     if args.no_shrink:  # the paper's plain subbands, same weights (shrinkage has none)
         student.student_cfg = replace(student.student_cfg, shrink_threshold=0.0)
     card = json.loads((policy_path(args.policy) / "card.json").read_text())
@@ -83,6 +85,7 @@ def _cmd_eval(args: argparse.Namespace) -> int:
         command = (
             f"s2g-bench eval-student --policy {args.policy} --split {args.split} "
             f"--camera-noise {' '.join(args.camera_noise)} --threads {args.threads}"
+            + (f" --device {args.device}" if args.device != "cpu" else "")
         )
         update_card(
             policy_path(args.policy),
@@ -95,6 +98,7 @@ def _cmd_diagnose(args: argparse.Namespace) -> int:
     import torch
 
     from s2g_bench.data.dataset import GraspDataset
+    from s2g_bench.device import resolve_device
     from s2g_bench.speech.speak import CONDITION_NAMES
     from s2g_bench.speech.voices import resolve_voices
     from s2g_bench.student.diagnose import diagnose
@@ -103,7 +107,7 @@ def _cmd_diagnose(args: argparse.Namespace) -> int:
 
     torch.set_num_threads(args.threads)
     ensure_output_dir(args.out)
-    student = load_student(args.policy)
+    student = load_student(args.policy).to(resolve_device(args.device))
     card = json.loads((policy_path(args.policy) / "card.json").read_text())
     ds = GraspDataset(args.data, args.split, student.cfg.crop, student.cfg.map_scale, args.limit)
     selection = args.voices[0] if len(args.voices) == 1 else args.voices
@@ -158,6 +162,7 @@ def add_subcommands(sub: argparse._SubParsersAction) -> None:
         "--no-shrink", action="store_true", help="plain LL, LH, HL: no wavelet shrinkage"
     )
     p.add_argument("--update-card", action="store_true", help="store the figures in card.json")
+    add_device_argument(p)
     p.add_argument("--quiet", action="store_true")
     p.set_defaults(func=_cmd_eval)
 
@@ -178,5 +183,6 @@ def add_subcommands(sub: argparse._SubParsersAction) -> None:
         help="folder for JSON and PNGs",
     )
     p.add_argument("--threads", type=THREADS, default=2)
+    add_device_argument(p)
     p.add_argument("--quiet", action="store_true")
     p.set_defaults(func=_cmd_diagnose)

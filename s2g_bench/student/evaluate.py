@@ -3,7 +3,9 @@
 Speech for sample ``i`` is the sample's command spoken in ``voice`` and ``condition`` (default:
 its own clean training-voice clip); images may carry seeded camera noise. The rows have the
 schema of :func:`~s2g_bench.data.scoring.score_detections` (the teacher's too) plus ``cos``,
-the cosine similarity of the two [CLS] embeddings, when the teacher's are given.
+the cosine similarity of the two [CLS] embeddings, when the teacher's are given. The student and
+its Whisper encoder run where the student's weights are; tokens, maps and [CLS] come back to
+the CPU.
 """
 
 from __future__ import annotations
@@ -37,9 +39,8 @@ def sample_tokens(
     for s in tqdm(
         ds.samples, desc=f"speech {voice or 'joe'}/{condition or 'clean'}", disable=not progress
     ):
-        out.append(
-            speech_tokens([sample_speech(s, voice, condition, rerun)], student.student_cfg.k_utter)
-        )
+        clip = sample_speech(s, voice, condition, rerun)
+        out.append(speech_tokens([clip], student.student_cfg.k_utter, student.device).cpu())
     return torch.cat(out)
 
 
@@ -62,8 +63,8 @@ def student_outputs(
         idx = batch["index"]
         images = noisy_images(batch["images"], camera_noise, batch["scene_seeds"], rerun)
         out = student.forward_speech(images, tokens[idx], batch["image_index"], use_projector)
-        rects[idx.numpy()] = maps_to_image_rects(out["maps"].numpy(), student.cfg)
-        cls[idx] = out["cls"]
+        rects[idx.numpy()] = maps_to_image_rects(out["maps"].cpu().numpy(), student.cfg)
+        cls[idx] = out["cls"].cpu()
     return {"rects": rects, "cls": cls.numpy()}
 
 

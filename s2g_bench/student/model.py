@@ -200,11 +200,13 @@ class Student(Teacher):
         return denoised_subbands(x, cfg.shrink_threshold, cfg.shrink_ll_levels)
 
     def project(self, speech: torch.Tensor, use_projector: bool = True) -> torch.Tensor:
-        """(B, K + 1, 384) Whisper tokens -> pseudo-text tokens (raw ones without projector)."""
+        """(B, K + 1, 384) Whisper tokens (on any device) -> pseudo-text tokens on the model's
+        device (raw ones without projector)."""
         if speech.ndim != 3 or speech.shape[-1] != TOKEN_DIM:
             raise ConfigError(
                 f"speech tokens must be (B, T, {TOKEN_DIM}), got {tuple(speech.shape)}"
             )
+        speech = speech.to(self.device)
         return self.projector(speech) if use_projector else speech
 
     def speech_cls(
@@ -241,7 +243,7 @@ class Student(Teacher):
         """Maps and [CLS] from images (S, 3, 224, 224) and Whisper tokens (B, K + 1, 384)."""
         feats = self.encode_image(images)
         if image_index is not None:
-            feats = [f[image_index] for f in feats]
+            feats = [f[image_index.to(f.device)] for f in feats]
         cls = self.speech_cls(feats, speech, use_projector)
         return {"maps": self.decode(feats, cls), "cls": cls}
 
@@ -254,8 +256,11 @@ class Student(Teacher):
         return maps_to_image_rects(maps.cpu().numpy(), self.cfg)
 
 
-def speech_tokens(clips: list[np.ndarray], k_utter: int = 8) -> torch.Tensor:
-    """(B, k_utter + 1, 384) Whisper tokens of 16 kHz clips (each at its own length + 1 s)."""
+def speech_tokens(
+    clips: list[np.ndarray], k_utter: int = 8, device: str | torch.device = "cpu"
+) -> torch.Tensor:
+    """(B, k_utter + 1, 384) Whisper tokens of 16 kHz clips (each at its own length + 1 s), by
+    the encoder on ``device`` (the tokens stay there)."""
     from s2g_bench.speech.whisper_encoder import get_encoder
 
-    return get_encoder(k_utter).encode_batch(clips)
+    return get_encoder(k_utter, device=str(device)).encode_batch(clips)

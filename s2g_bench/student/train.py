@@ -191,7 +191,7 @@ def batch_losses(
         heard: Positions in the batch of the items whose images the vocabulary commands share.
     """
     vocab_ids = batch["index"][heard]
-    tokens = speech_tokens(clips, cfg.model.k_utter)
+    tokens = speech_tokens(clips, cfg.model.k_utter, student.device)
     image_index = batch["image_index"]
     said_image = torch.cat([image_index, image_index[heard]])
     feats = student.encode_image(batch["images"])
@@ -202,10 +202,10 @@ def batch_losses(
     else:
         cls = student.speech_cls(item_feats, tokens)
     maps = student.decode([f[image_index] for f in feats], cls[: len(image_index)])
-    grasp = map_loss(maps, batch["maps"])
+    grasp = map_loss(maps, batch["maps"].to(maps.device))
     if query is not None:
-        target_query = targets.query(batch, vocab_ids)
-    target_cls = targets.cls(batch, vocab_ids)
+        target_query = targets.query(batch, vocab_ids).to(maps.device)
+    target_cls = targets.cls(batch, vocab_ids).to(maps.device)
     kd, q_kd = kd_loss(cls, target_cls, query, target_query, cfg.query_kd_weight)
     return grasp, kd, q_kd
 
@@ -239,19 +239,26 @@ def _resume(
     return record["epoch"] + 1, record["history"]
 
 
-def train_student(cfg: StudentTrainConfig, progress: bool = True) -> Path:
-    """Trains (or resumes) a student; returns the newest checkpoint's JSON path."""
+def train_student(cfg: StudentTrainConfig, progress: bool = True, device: str = "cpu") -> Path:
+    """Trains (or resumes) a student; returns the newest checkpoint's JSON path.
+
+    ``device``: where the student and its Whisper encoder run
+    (:func:`~s2g_bench.device.resolve_device`); it is built from the teacher on the CPU first
+    and the teacher's [CLS] tables are computed there, so a CPU run is unchanged by it.
+    """
     from tqdm import tqdm
 
+    from s2g_bench.device import resolve_device
     from s2g_bench.student.evaluate import evaluate_student
     from s2g_bench.train.policy import load_teacher
 
     torch.set_num_threads(cfg.threads)
+    dev = resolve_device(device)
     out = Path(cfg.out)
     out.mkdir(parents=True, exist_ok=True)
     teacher = load_teacher(cfg.teacher)
     torch.manual_seed(cfg.seed)
-    student = Student.from_teacher(teacher, cfg.model)
+    student = Student.from_teacher(teacher, cfg.model).to(dev)  # a no-op on the CPU
     optimizer = _optimizer(student, cfg)
     start, history = _resume(out, cfg, student, optimizer)
     last = latest_checkpoint(out)
@@ -307,6 +314,7 @@ def train_student(cfg: StudentTrainConfig, progress: bool = True) -> Path:
                 "setup_seconds": round(setup_seconds, 1),
                 "peak_rss_mb": round(peak_rss_mb(), 1),
                 "machine": machine_record(),
+                **({"device": str(dev)} if dev.type != "cpu" else {}),  # CPU records as before
             }
         )
         print(json.dumps(history[-1]), flush=True)

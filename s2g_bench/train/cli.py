@@ -19,6 +19,7 @@ from s2g_bench.argtypes import (
     positive_int,
     seed_int,
 )
+from s2g_bench.device import add_device_argument
 from s2g_bench.errors import ConfigError
 
 if TYPE_CHECKING:
@@ -64,6 +65,7 @@ def add_recipe_arguments(p: argparse.ArgumentParser, default_recipe: str, defaul
     p.add_argument(
         "--export", type=output_dir, default=None, help="write the final weights and card here"
     )
+    add_device_argument(p)
     p.add_argument("--quiet", action="store_true")
 
 
@@ -105,7 +107,7 @@ def _cmd_train(args: argparse.Namespace) -> int:
     recipe = recipe_from_args(args, "teacher", extra)
     cfg = TrainConfig.from_json({**recipe.config, "data": str(args.data), "out": str(args.out)})
     ensure_output_dir(args.out)  # before training, not after its first epoch
-    last = train_teacher(cfg, progress=not args.quiet)
+    last = train_teacher(cfg, progress=not args.quiet, device=args.device)
     if args.export:
         model = Teacher(cfg.model)
         record = load_checkpoint(last, model)
@@ -119,13 +121,14 @@ def _cmd_eval(args: argparse.Namespace) -> int:
     import torch
 
     from s2g_bench.data.dataset import GraspDataset
+    from s2g_bench.device import resolve_device
     from s2g_bench.train.evaluate import evaluate_model
     from s2g_bench.train.policy import load_teacher
 
     if args.update_card and args.completed_labels:
         raise ConfigError("--update-card stores the metric's figures: drop --completed-labels")
     torch.set_num_threads(args.threads)
-    model = load_teacher(args.policy)
+    model = load_teacher(args.policy).to(resolve_device(args.device))
     cfg = model.cfg
     ds = GraspDataset(
         args.data,
@@ -150,6 +153,7 @@ def _cmd_eval(args: argparse.Namespace) -> int:
             f"s2g-bench eval-teacher --policy {args.policy} --split {args.split} "
             f"--threads {args.threads}"
             + (f" --camera-noise {' '.join(args.camera_noise)}" if args.camera_noise else "")
+            + (f" --device {args.device}" if args.device != "cpu" else "")
         )
         fields = {f"{args.split}_metrics": result["aggregated"], "eval_command": command}
         if noisy:
@@ -196,5 +200,6 @@ def add_subcommands(sub: argparse._SubParsersAction) -> None:
         help="score against the rectangles completed between a part's proposals",
     )
     p.add_argument("--update-card", action="store_true", help="store the figures in card.json")
+    add_device_argument(p)
     p.add_argument("--quiet", action="store_true")
     p.set_defaults(func=_cmd_eval)

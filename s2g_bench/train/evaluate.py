@@ -4,7 +4,8 @@ The output schema (as ``lerobot-eval``'s ``eval_info.json``) is
 :func:`~s2g_bench.data.scoring.score_detections`': ``per_item`` rows (item, scene seed, target,
 its part, category split, instruction, objects in the scene, predicted rectangle, success,
 failure reason) and ``aggregated`` (S, U, H, counts, success). Evaluation is deterministic
-given weights, data and ``threads``.
+given weights, data, ``threads`` and device: the model runs where its weights are
+(``model.to("cuda")``), the batches are moved to it and the maps back.
 """
 
 from __future__ import annotations
@@ -53,7 +54,7 @@ def predict_split(
         tokens, mask = model.text_tokens(texts)
         images = noisy_images(batch["images"], camera_noise, batch["scene_seeds"])
         maps = model(images, tokens, mask, image_index=batch["image_index"])["maps"]
-        preds[idx] = maps_to_image_rects(maps.numpy(), model.cfg)
+        preds[idx] = maps_to_image_rects(maps.cpu().numpy(), model.cfg)
     return preds
 
 

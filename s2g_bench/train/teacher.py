@@ -181,22 +181,27 @@ def _resume(
     return record["epoch"] + 1, record["history"]
 
 
-def train_teacher(cfg: TrainConfig, progress: bool = True) -> Path:
+def train_teacher(cfg: TrainConfig, progress: bool = True, device: str = "cpu") -> Path:
     """Trains (or resumes) a teacher; returns the newest checkpoint's JSON path.
 
     Args:
         cfg: The run.
         progress: Show a progress bar.
+        device: Where to train (:func:`~s2g_bench.device.resolve_device`); the network is
+            seeded and initialised on the CPU first, so a CPU run is unchanged by it. Not part
+            of the config: a run may resume on another device.
     """
     from tqdm import tqdm
 
+    from s2g_bench.device import resolve_device
     from s2g_bench.train.evaluate import evaluate_model
 
     torch.set_num_threads(cfg.threads)
+    dev = resolve_device(device)
     out = Path(cfg.out)
     out.mkdir(parents=True, exist_ok=True)
     torch.manual_seed(cfg.seed)
-    model = Teacher(cfg.model)
+    model = Teacher(cfg.model).to(dev)  # a no-op on the CPU
     optimizer = torch.optim.AdamW(model.parameters(), lr=cfg.lr, weight_decay=cfg.weight_decay)
     start, history = _resume(out, cfg, model, optimizer)
     m = cfg.model
@@ -222,6 +227,7 @@ def train_teacher(cfg: TrainConfig, progress: bool = True) -> Path:
                 flip = flips.random(len(images)) < 0.5
                 images, maps = mirror_batch(images, maps, batch["image_index"], flip, train.crop)
                 masks = mirror_masks(masks, batch["image_index"], flip)
+            maps, masks = maps.to(dev), masks.to(dev)  # the images move in preprocess
             tokens, mask = model.text_tokens(batch["instructions"])
             pred = model(images, tokens, mask, image_index=batch["image_index"])
             loss = teacher_loss(pred, maps, masks, cfg.mask_weight)
@@ -234,6 +240,8 @@ def train_teacher(cfg: TrainConfig, progress: bool = True) -> Path:
         entry["val"] = evaluate_model(model, val, progress=False)["aggregated"]
         entry["seconds"] = round(time.time() - t0, 1)
         entry["machine"] = machine_record()
+        if dev.type != "cpu":  # CPU records stay as they were
+            entry["device"] = str(dev)
         history.append(entry)
         print(json.dumps(history[-1]), flush=True)
         state = {"train_config": cfg.to_json(), "history": history}
