@@ -54,8 +54,21 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
     if added:  # run beside the suite's (or --policies') own
         suite = suite.override(policies=[*suite.policies, *added])
     out = Path(args.out or Path(DEFAULT_OUT) / suite.name)
+    if args.resume:  # the unfinished run's own suite and folder
+        from s2g_bench.bench.resume import SUITE_FLAGS, resumed_suite
+
+        given = [f for f in SUITE_FLAGS if getattr(args, f) is not None]
+        suite, out = resumed_suite(args.resume, given), Path(args.resume)
     ensure_output_dir(out, "results.json", "report.md")  # before the suite's work, not after
-    results = evaluate_suite(suite, out, args.workers, args.record, progress=not args.quiet)
+    results = evaluate_suite(
+        suite,
+        out,
+        args.workers,
+        args.record,
+        progress=not args.quiet,
+        backend=args.backend,
+        ray_address=args.ray_address,
+    )
     for row in results["aggregated"]:
         figures = " ".join(
             f"{k} {row[k]:.3f}" for k in ("S", "U", "H", "success") if row.get(k) is not None
@@ -104,6 +117,24 @@ def add_subcommands(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument(
         "--workers", type=int_range(1, 256), default=2, help="worker processes (1: this one)"
+    )
+    p.add_argument(
+        "--backend",
+        choices=["local", "ray"],
+        default="local",
+        help="where the workers run: local processes, or Ray actors (the 'ray' extra)",
+    )
+    p.add_argument(
+        "--ray-address",
+        default=None,
+        metavar="ADDR",
+        help="the Ray cluster to run on (--backend ray; default: start a local Ray)",
+    )
+    p.add_argument(
+        "--resume",
+        default=None,
+        metavar="DIR",
+        help="finish the killed run in DIR, with the suite it was started with",
     )
     p.add_argument(
         "--record",

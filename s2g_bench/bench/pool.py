@@ -3,25 +3,59 @@
 Each worker builds one :class:`~s2g_bench.bench.runners.Worker` (policies loaded and warmed up
 once) and runs the units it is handed. A spawned worker starts from a fresh interpreter, so the
 policy folders added in this process (``evaluate --policy-dir``) are added again in each one
-before its policies load; installed policies are found through their entry points anyway. Torch and the ASR get one thread in every case, serial
-included: each worker then holds one core, and a serial run computes the same floats as a
-parallel one.
+before its policies load; installed policies are found through their entry points anyway. Torch
+and the ASR get one thread in every case, serial included: each worker then holds one core,
+and a serial run computes the same floats as a parallel one.
+
+Progress is counted per row (one item or episode of one policy under one condition), not per
+unit: the worker counts the rows of the unit it is running as it makes them and sends the
+running count (:class:`~s2g_bench.progress.Reporter`; through a queue from spawned workers),
+and each finished unit's rows go to ``done(key, rows)`` in this process. The same worker set-up
+serves the Ray backend (:mod:`~s2g_bench.bench.ray_backend`).
 """
 
 from __future__ import annotations
 
 import os
-from collections.abc import Callable, Sequence
+import queue
+from collections.abc import Callable, Hashable, Sequence
 from typing import Any
 
 from s2g_bench.bench.runners import Unit, Worker
-from s2g_bench.bench.suites import Suite
+from s2g_bench.bench.suites import Condition, Suite
+from s2g_bench.policies.base import GraspPolicy
+from s2g_bench.progress import Reporter, Send
 
-Progress = Callable[[int], Any]  # called with the number of rows each finished unit gave
+Done = Callable[[str, list[dict[str, Any]]], Any]  # a finished unit's key and rows
+Keyed = Sequence[tuple[str, Unit]]  # units by key
 
-_WORKER: Worker | None = None
+_WORKER: CountingWorker | None = None
 _INIT_ERROR: Exception | None = None  # raised again by each unit: a failing initializer
 # would only break the pool, hiding the message
+_SEND: Send | None = None
+
+
+class CountingWorker(Worker):
+    """A :class:`~s2g_bench.bench.runners.Worker` that counts the rows it makes.
+
+    The runners start each per-episode row with :meth:`row`, once per (item, condition,
+    policy), so counting its calls counts the unit's rows as they are made.
+    """
+
+    reporter: Reporter | None = None
+
+    def row(self, kind: str, policy: GraspPolicy, cond: Condition, rerun: int) -> dict:
+        if self.reporter is not None:
+            self.reporter.update()
+        return super().row(kind, policy, cond, rerun)
+
+    def run_unit(self, key: str, unit: Unit, send: Send) -> list[dict[str, Any]]:
+        """The rows of ``unit``, the running count sent to ``send`` under ``key``."""
+        self.reporter = Reporter(key, send)
+        try:
+            return self.run(unit)
+        finally:
+            self.reporter = None
 
 
 def limit_threads() -> None:
@@ -50,44 +84,71 @@ def _register_user_voices(specs: Sequence[tuple[str, dict]]) -> None:
             user_voices.add_folder_voice(name, spec["folder"], replace=True)
 
 
-def _init_worker(
-    suite: Suite, dataset: str | None, out: str, specs: list, policy_dirs: list[str]
-) -> None:
-    global _WORKER, _INIT_ERROR
-    try:
-        from s2g_bench.policies.registry import add_policy_dir
+InitArgs = tuple[Suite, str | None, str, list, list[str]]  # make_worker's arguments
 
-        limit_threads()
-        _register_user_voices(specs)
-        for folder in policy_dirs:
-            add_policy_dir(folder)
-        _WORKER = Worker(suite, dataset, out)
+
+def worker_init_args(
+    suite: Suite, dataset: str | None, out: str, specs: Sequence[tuple[str, dict]]
+) -> InitArgs:
+    """What a worker in another process needs to build its :class:`CountingWorker`."""
+    from s2g_bench.policies.registry import added_policy_dirs
+
+    return (suite, dataset, out, list(specs), [str(d) for d in added_policy_dirs()])
+
+
+def make_worker(
+    suite: Suite, dataset: str | None, out: str, specs: list, policy_dirs: list[str]
+) -> CountingWorker:
+    """A worker in a fresh process: one thread, the user voices and policy folders added."""
+    from s2g_bench.policies.registry import add_policy_dir
+
+    limit_threads()
+    _register_user_voices(specs)
+    for folder in policy_dirs:
+        add_policy_dir(folder)
+    return CountingWorker(suite, dataset, out)
+
+
+def _init_worker(
+    progress: Any, suite: Suite, dataset: str | None, out: str, specs: list, policy_dirs: list[str]
+) -> None:
+    global _WORKER, _INIT_ERROR, _SEND
+    progress.cancel_join_thread()  # unsent counts never hold a worker's exit
+
+    def send(key: Hashable, count: int) -> None:
+        progress.put((key, count))
+
+    _SEND = send
+    try:
+        _WORKER = make_worker(suite, dataset, out, specs, policy_dirs)
     except Exception as exc:
         _INIT_ERROR = exc
 
 
-def _run_unit(unit: Unit) -> list[dict[str, Any]]:
+def _run_unit(key: str, unit: Unit) -> list[dict[str, Any]]:
     if _INIT_ERROR is not None:
         raise _INIT_ERROR
-    assert _WORKER is not None, "_init_worker() first"
-    return _WORKER.run(unit)
+    assert _WORKER is not None and _SEND is not None, "_init_worker() first"
+    return _WORKER.run_unit(key, unit, _SEND)
 
 
 def run_serial(
-    suite: Suite, dataset: str | None, out: str, units: Sequence[Unit], progress: Progress
-) -> list[dict[str, Any]]:
+    suite: Suite,
+    dataset: str | None,
+    out: str,
+    units: Keyed,
+    done: Done,
+    tick: Callable[[Hashable, int], Any],
+) -> None:
     """Every unit in this process, in order; restores the thread settings afterwards."""
     import torch
 
     threads, asr_threads = torch.get_num_threads(), os.environ.get("S2G_ASR_THREADS")
     limit_threads()
-    worker = Worker(suite, dataset, out)
-    rows: list[dict[str, Any]] = []
+    worker = CountingWorker(suite, dataset, out)
     try:
-        for unit in units:
-            got = worker.run(unit)
-            rows += got
-            progress(len(got))
+        for key, unit in units:
+            done(key, worker.run_unit(key, unit, tick))
     finally:
         worker.close()
         torch.set_num_threads(threads)
@@ -95,35 +156,45 @@ def run_serial(
             os.environ.pop("S2G_ASR_THREADS", None)
         else:
             os.environ["S2G_ASR_THREADS"] = asr_threads
-    return rows
+
+
+def _drain(progress: Any, tick: Callable[[Hashable, int], Any]) -> None:
+    while True:
+        try:
+            key, count = progress.get_nowait()
+        except queue.Empty:
+            return
+        tick(key, count)
 
 
 def run_pool(
     suite: Suite,
     dataset: str | None,
     out: str,
-    units: Sequence[Unit],
-    progress: Progress,
+    units: Keyed,
+    done: Done,
+    tick: Callable[[Hashable, int], Any],
     workers: int,
     specs: Sequence[tuple[str, dict]] = (),
-) -> list[dict[str, Any]]:
-    """Every unit in ``workers`` spawned processes; rows in completion order."""
+) -> None:
+    """Every unit in ``workers`` spawned processes; ``done`` in completion order."""
     import multiprocessing
-    from concurrent.futures import ProcessPoolExecutor, as_completed
+    from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 
-    from s2g_bench.policies.registry import added_policy_dirs
-
-    rows: list[dict[str, Any]] = []
     ctx = multiprocessing.get_context("spawn")  # fork would copy torch's and EGL's state
-    init = (suite, dataset, out, list(specs), [str(d) for d in added_policy_dirs()])
-    with ProcessPoolExecutor(workers, ctx, initializer=_init_worker, initargs=init) as pool:
-        futures = [pool.submit(_run_unit, u) for u in units]
+    progress = ctx.Queue()
+    init = worker_init_args(suite, dataset, out, specs)
+    with ProcessPoolExecutor(
+        workers, ctx, initializer=_init_worker, initargs=(progress, *init)
+    ) as pool:
+        futures = {pool.submit(_run_unit, key, u): key for key, u in units}
+        pending = set(futures)
         try:
-            for fut in as_completed(futures):
-                got = fut.result()
-                rows += got
-                progress(len(got))
+            while pending:
+                finished, pending = wait(pending, timeout=0.25, return_when=FIRST_COMPLETED)
+                _drain(progress, tick)
+                for fut in finished:
+                    done(futures[fut], fut.result())
         except BaseException:
             pool.shutdown(wait=False, cancel_futures=True)
             raise
-    return rows

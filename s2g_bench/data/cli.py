@@ -21,7 +21,13 @@ def _cmd_generate(args: argparse.Namespace) -> int:
     )
     ensure_output_dir(args.out)
     t0 = time.time()
-    manifest = generate(args.out, cfg, progress=not args.quiet)
+    manifest = generate(
+        args.out,
+        cfg,
+        progress=not args.quiet,
+        backend=args.backend,
+        ray_address=args.ray_address,
+    )
     print(
         json.dumps(
             {
@@ -65,6 +71,18 @@ def add_subcommands(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--shard-size", type=int_range(1, 9999), default=500, help="samples a shard")
     p.add_argument("--seed", type=int_range(0, 8999), default=0, help="data seed (0-8999)")
+    p.add_argument(
+        "--backend",
+        choices=["local", "ray"],
+        default="local",
+        help="make the shards here, or as Ray tasks (the 'ray' extra)",
+    )
+    p.add_argument(
+        "--ray-address",
+        default=None,
+        metavar="ADDR",
+        help="the Ray cluster to run on (--backend ray; default: start a local Ray)",
+    )
     p.add_argument("--quiet", action="store_true")
     p.set_defaults(func=_cmd_generate)
 

@@ -39,6 +39,7 @@ from s2g_bench.io import (
     read_json_array,
     sha256,
     sha256_bytes,
+    write_bytes,
     write_json,
     write_npz,
 )
@@ -294,18 +295,51 @@ def _shard_ok(
     return ok and npz_bytes(arrays) == data
 
 
-def generate(out: str | Path, cfg: DataConfig | None = None, progress: bool = True) -> dict:
+def _split_env(cfg: DataConfig, split: str) -> Any:
+    import gymnasium as gym
+
+    return gym.make(
+        "S2G-SingleObject-v0",
+        resolution=cfg.resolution,
+        object_split=_OBJECT_SPLIT[split],
+        num_objects=list(cfg.num_objects),
+        speech=False,  # the dataset stores a speech reference; audio is made later
+    )
+
+
+def _shard_bytes(cfg: DataConfig, split: str, index: int, n: int, progress: Any) -> bytes:
+    """One shard's file, made alone in a fresh env (a Ray task of ``backend="ray"``)."""
+    env = _split_env(cfg, split)
+    try:
+        return npz_bytes(make_shard(env, _Phraser(), cfg, split, index, n, progress))
+    finally:
+        env.close()
+
+
+def generate(
+    out: str | Path,
+    cfg: DataConfig | None = None,
+    progress: bool = True,
+    backend: str = "local",
+    ray_address: str | None = None,
+) -> dict:
     """Generates (or completes) the dataset under ``out`` and returns its manifest.
 
+    With ``backend="ray"`` the missing shards are Ray tasks (:mod:`s2g_bench.ray_runtime`;
+    on the cluster at ``ray_address``, else a local Ray), each written here as it comes.
+
     Raises:
-        ConfigError: ``out`` holds a dataset made with another config.
+        ConfigError: ``out`` holds a dataset made with another config, or an unknown backend.
     """
-    import gymnasium as gym
     from tqdm import tqdm
 
     import s2g_bench  # noqa: F401  (registers the envs)
 
     cfg = cfg or DataConfig()
+    if backend not in ("local", "ray") or (ray_address is not None and backend != "ray"):
+        raise ConfigError(
+            f"backend must be local or ray (a Ray address needs ray), got {backend!r}"
+        )
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     config_path = out / "config.json"
@@ -333,17 +367,24 @@ def generate(out: str | Path, cfg: DataConfig | None = None, progress: bool = Tr
         total=sum(cfg.samples.values()), unit="sample", disable=not progress, desc="generate"
     )
     bar.update(sum(cfg.samples.values()) - sum(n for *_, n in todo))
+    if backend == "ray":  # the shards as Ray tasks, each written here as it comes
+        from s2g_bench.ray_runtime import run_tasks
+
+        names, jobs = [f"{s}-{i:04d}.npz" for s, i, _ in todo], [(cfg, *t) for t in todo]
+        run_tasks(
+            _shard_bytes,
+            jobs,
+            [n for *_, n in todo],
+            lambda k, data: write_bytes(out / names[k], data),
+            bar.update,
+            ray_address,
+        )
+        todo = []
     envs: dict[str, Any] = {}
     phraser = _Phraser()
     for split, index, n in todo:
         if split not in envs:
-            envs[split] = gym.make(
-                "S2G-SingleObject-v0",
-                resolution=cfg.resolution,
-                object_split=_OBJECT_SPLIT[split],
-                num_objects=list(cfg.num_objects),
-                speech=False,  # the dataset stores a speech reference; audio is made later
-            )
+            envs[split] = _split_env(cfg, split)
         arrays = make_shard(envs[split], phraser, cfg, split, index, n, bar)
         write_npz(out / f"{split}-{index:04d}.npz", arrays)
     bar.close()
