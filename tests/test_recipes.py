@@ -1,7 +1,8 @@
 """Recipes: each shipped card's training config is its recipe, and every recipe trains.
 
 The recipes under ``recipes/`` are data; these tests keep them and the cards in step and run
-each one for an epoch at tiny size through the training commands.
+each one for an epoch at tiny size through the training commands. A recipe marked ``shipped =
+false`` (its policy not trained yet) has no card to match, but trains like the others.
 """
 
 import hashlib
@@ -12,9 +13,10 @@ import pytest
 from s2g_bench.cli import main
 from s2g_bench.errors import ConfigError
 from s2g_bench.paths import policies_dir, recipes_dir
-from s2g_bench.train.recipe import known_recipes, load_recipe, parse_override
+from s2g_bench.train.recipe import known_recipes, load_recipe, parse_override, shipped_recipes
 
 RECIPES = known_recipes()
+SHIPPED = shipped_recipes()
 TEACHERS = [name for name in RECIPES if name.startswith("teacher")]
 STUDENTS = [name for name in RECIPES if not name.startswith("teacher")]
 
@@ -25,10 +27,12 @@ def _kind(name: str) -> str:
 
 def test_every_trained_policy_has_a_recipe():
     trained = {p.parent.name for p in policies_dir().glob("*/model.safetensors")}
-    assert trained == set(RECIPES)
+    assert trained == set(SHIPPED)
+    for name in set(RECIPES) - set(SHIPPED):  # prepared, not trained yet
+        assert not load_recipe(name, _kind(name)).shipped
 
 
-@pytest.mark.parametrize("name", RECIPES)
+@pytest.mark.parametrize("name", SHIPPED)
 def test_recipe_gives_the_card_config(name):
     """``--recipe NAME`` builds exactly the config the shipped card records, and the card
     names the recipe and its sha256."""
@@ -99,6 +103,8 @@ def test_student_recipe_trains_at_tiny_size(tiny, name):
     card = json.loads((export / "card.json").read_text())
     recipe = load_recipe(name, "student").config
     assert card["train"]["model"] == recipe["model"] and card["train"]["speech_samples"] == 6
+    for key in ("voices", "speaker_augment"):  # the voice-diverse recipe's, absent elsewhere
+        assert card["train"].get(key) == recipe.get(key)
     assert card["recipe"]["name"] == name and "--speech-samples" in card["command"]
     assert card["loader"] == "s2g_bench.policies.student_policy:load"  # evaluate can load it
     assert any(o.startswith("speech_samples=") for o in card["recipe"]["overrides"])

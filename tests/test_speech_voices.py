@@ -249,3 +249,28 @@ def test_folder_voice_and_voice_file(tmp_path):
     assert [v.name for v in load_voice_file(tmp_path / "voices.json")] == ["test_file"]
     with pytest.raises(ConfigError):
         add_folder_voice("test_empty", tmp_path / "missing")
+
+
+# The shipped voices' cache keys (content hashes) as they were before the voice bank grew
+# (issue 55): an unchanged key reads the same cached waveform, and an unchanged recipe for the
+# key (engine, model and size, settings, text, seed) makes the same one bit for bit.
+SHIPPED_KEYS = {
+    "joe": "1f449333bb308adb016bd34a514c4d0d372d1d9a1838a33ae3c9f7f2f429db85",
+    "joe_bright": "5cdbe88b416e8d3387af4d68c39b656f086e70618e4f7726a54efc3de6e9b0b3",
+    "joe_deep": "d15bd197d1dcafabb5d9c45d58a9199caecd6ef35af2bcaf4d382ee0098f36be",
+    "joe_fast": "5fd9e710d801acbea5066605c5bec6a2e48e52bf6cf94985cbb442077ea5d28d",
+    "joe_slow": "498c363103ba9a3f8dc70cd53aba61b2e96ea8e8cf8873b150dfa79e0397555e",
+    "espeak_us_m3": "023a633c6d0058bb9a229fa34b1e5688f024ba76b02c814a05b219665c71b76a",
+    "espeak_gb_f2": "831f213595951445bb13407ff48ae94f5271742e28612fa62b752d4035d1ab2d",
+    "espeak_us_klatt": "244aa46e82392b8bfc25a2df9d6593540b78e09020b6c78940af01a4da9b780a",
+    "espeak_sc_m7": "e3a7c379f4fdc5d6eda0c433e75083620f73518cf9c9b9aa85751d19efed8621",
+}
+
+
+def test_the_shipped_voices_keep_their_cache_keys_and_sets():
+    for name, key in SHIPPED_KEYS.items():
+        assert voices._key(voices.get_voice(name), TEXT, 11) == key, name
+    assert set(SHIPPED_KEYS) <= {
+        *voices.resolve_voices("training"),
+        *voices.resolve_voices("unseen"),
+    }

@@ -355,3 +355,124 @@ def test_category_vocabulary_says_each_category_with_its_own_parts():
         unseen += cat.split == "unseen"
     assert 0.2 < unseen / len(refs) < 0.4  # 16 of the 54 categories
     assert {"ear cup", "lip"} <= heard_parts  # unseen categories' own parts are heard
+
+
+def test_default_batch_clips_are_the_pre_voices_formula(tiny_setup):
+    """With no ``voices`` and no ``speaker_augment`` (every shipped recipe), a batch hears
+    exactly what it heard before those options existed: the sample's own clip through
+    ``augmented(clip, stable_seed(seed, epoch, i), p_clean, speed)``. (The tiny recipe run's
+    weights were hashed before and after the options were added: the same sha256.)"""
+    from s2g_bench.data.dataset import GraspDataset
+    from s2g_bench.seeding import stable_seed
+    from s2g_bench.student.speech_data import augmented, sample_speech
+    from s2g_bench.student.train import StudentTrainConfig, batch_clips
+
+    cfg = _cfg(tiny_setup, tiny_setup / "unused")
+    assert "voices" not in cfg.to_json() and "speaker_augment" not in cfg.to_json()
+    assert StudentTrainConfig.from_json(cfg.to_json()) == cfg
+    train = GraspDataset(tiny_setup / "data", "train")
+    batch = {"index": torch.tensor([0, 3, 5])}
+    clips, heard = batch_clips(cfg, train, [], batch, epoch=1)
+    assert heard == []
+    for clip, i in zip(clips, [0, 3, 5], strict=True):
+        old = augmented(sample_speech(train.samples[i]), stable_seed(0, 1, i), 0.2, 0.1)
+        np.testing.assert_array_equal(clip, old)
+
+
+def test_voices_option_draws_a_voice_per_sample_and_refuses_unknown_ones(tiny_setup):
+    from s2g_bench.data.dataset import GraspDataset
+    from s2g_bench.errors import UnknownObjectError
+    from s2g_bench.speech.voices import resolve_voices
+    from s2g_bench.student.speech_data import drawn_voice, sample_speech
+    from s2g_bench.student.train import batch_clips
+
+    voices = resolve_voices(["training", "diverse"])
+    drawn = [drawn_voice(voices, 0, "item", i) for i in range(200)]
+    assert set(drawn) == set(voices)  # every one heard
+    assert drawn == [drawn_voice(voices, 0, "item", i) for i in range(200)]  # each epoch alike
+    assert drawn_voice((), 0, "item", 3) is None
+    cfg = _cfg(tiny_setup, tiny_setup / "unused", voices=("espeak_us_m1",), p_clean=1.0)
+    assert json.loads(json.dumps(cfg.to_json()))["voices"] == ["espeak_us_m1"]
+    assert cfg.heard_voices == ("espeak_us_m1",)
+    train = GraspDataset(tiny_setup / "data", "train")
+    clips, _ = batch_clips(cfg, train, [], {"index": torch.tensor([2])}, epoch=0)
+    espeak = sample_speech(train.samples[2], "espeak_us_m1")
+    assert 0.85 * len(espeak) <= len(clips[0]) <= 1.15 * len(espeak)  # speed-perturbed espeak
+    with pytest.raises(UnknownObjectError, match="nobody"):
+        _cfg(tiny_setup, tiny_setup / "unused", voices=("nobody",))
+    with pytest.raises(ConfigError, match="speaker_augment"):
+        _cfg(tiny_setup, tiny_setup / "unused", speaker_augment=1.5)
+
+
+def test_speaker_augmentation_in_training_copies(tiny_setup):
+    from s2g_bench.student.speech_data import augmented
+
+    clip = np.sin(np.linspace(0, 900, 24000)).astype(np.float32)
+    off = augmented(clip, 11, p_clean=1.0)
+    np.testing.assert_array_equal(off, clip)
+    on = [augmented(clip, s, p_clean=1.0, speaker=1.0) for s in range(6)]
+    np.testing.assert_array_equal(on[0], augmented(clip, 0, p_clean=1.0, speaker=1.0))
+    assert sum(not np.array_equal(x[: len(clip)], clip[: len(x)]) for x in on) >= 4
+
+
+def test_discrimination_counts_rivals_beaten_and_tracks_a_drop():
+    from s2g_bench.student.discrimination import discrimination, spearman, swap_object
+
+    assert swap_object("grasp the coffee mug by its handle", "mug", "bowl") == (
+        "grasp the bowl by its handle"
+    )
+    true = torch.tensor([[1.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
+    rivals = torch.tensor(
+        [
+            [[0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+            [[0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+            [[1.0, 0.0, 0.0], [0.0, 0.0, 1.0]],
+        ]
+    )
+    mask = np.array([[True, True], [True, False], [False, False]])  # item 2: alone in its scene
+    student = np.array([[0.9, 0.5, 0.0], [0.2, 0.9, 0.0], [0.0, 1.0, 0.0]], np.float32)
+    d = discrimination(student, true, rivals, mask)
+    assert d["items"] == 2
+    assert d["discrimination"] == pytest.approx((1.0 + 0.0) / 2)  # item 0 beats both, item 1 none
+    assert d["discrimination_all"] == pytest.approx(0.5)
+    assert np.isnan(d["per_item"][2])
+    assert spearman([0.1, 0.2, 0.3, 0.4], [1.0, 2.0, 3.0, 5.0]) == pytest.approx(1.0)
+    assert spearman([0.1, 0.2], [1.0, 2.0]) is None and spearman([1, 1, 1], [1, 2, 3]) is None
+
+
+def test_diagnose_reports_tiers_discrimination_and_correlations(tiny_setup, tmp_path):
+    from s2g_bench.data.dataset import GraspDataset
+    from s2g_bench.student.diagnose import diagnose
+    from s2g_bench.train.policy import load_teacher
+
+    teacher = load_teacher(tiny_setup / "teacher")
+    student = Student.from_teacher(teacher, StudentConfig())
+    ds = GraspDataset(tiny_setup / "data", "train", teacher.cfg.crop, teacher.cfg.map_scale)
+    voices = ["joe", "joe_deep", "espeak_us_m1", "pico_gb"]
+    diagnose(student, teacher, ds, tmp_path, voices, ["clean"], 6, progress=False)
+    saved = json.loads((tmp_path / "diagnose.json").read_text())
+    assert {v: saved["voices"][v]["tier"] for v in voices} == {
+        "joe": "training",
+        "joe_deep": "near",
+        "espeak_us_m1": "far",  # for a student of joe alone
+        "pico_gb": "far",
+    }
+    cell = saved["grid"]["pico_gb"]["clean"]
+    assert 0.0 <= cell["discrimination"] <= 1.0 and cell["n"] == 6 and "H" in cell
+    assert set(saved["tiers"]["clean"]) == {"training", "near", "far"}
+    assert saved["tiers"]["clean"]["far"]["voices"] == ["espeak_us_m1", "pico_gb"]
+    assert set(saved["correlation"]["clean"]) >= {"cosine_vs_H", "discrimination_vs_success"}
+    assert "discrimination" in saved["clean_training_voice"]["matched"]
+    assert (tmp_path / "predicts_h.png").stat().st_size > 1000
+    voiced = diagnose(
+        student,
+        teacher,
+        ds,
+        tmp_path,
+        ["espeak_us_m1"],
+        ["clean"],
+        2,
+        False,
+        ["training", "diverse"],
+    )
+    assert voiced["voices"]["espeak_us_m1"]["tier"] == "training"

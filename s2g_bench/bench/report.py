@@ -53,6 +53,34 @@ def _matrix_tables(rows: list[dict], metric: str, policies: list[str], key: str)
     return out[1:]  # no blank line before the first
 
 
+def _tier_table(rows: list[dict], metric: str, policies: list[str], key: str) -> list[str]:
+    """Per policy, ``key`` averaged over each voice tier's voices (``speech.voice_bank``'s sets:
+    training, near, far...): clean, and over every acoustic condition; none for one tier."""
+    from s2g_bench.speech.voices import get_voice
+
+    rows = [r for r in rows if r["metric"] == metric and r.get(key) is not None]
+    tier = {v: get_voice(v).split for v in {r["voice"] for r in rows}}
+    tiers = [t for t in ("training", "diverse", "near", "far", "user") if t in tier.values()]
+    if len(tiers) < 2:
+        return []
+
+    def mean(values: list[float]) -> float | None:
+        kept = [x for x in values if not math.isnan(x)]
+        return sum(kept) / len(kept) if kept else None
+
+    lines = []
+    for p in policies:
+        mine = [r for r in rows if r["policy"] == p]
+        cells = [p]
+        for t in tiers:
+            every = [r[key] for r in mine if tier[r["voice"]] == t]
+            clean = [r[key] for r in mine if tier[r["voice"]] == t and r["acoustic"] == "clean"]
+            cells.append(f"{_f(mean(clean))} / {_f(mean(every))}" if every else "-")
+        lines.append(cells)
+    title = f"**By voice tier** ({key}: clean / every acoustic condition, mean over the voices)"
+    return ["", title, "", *_table(["policy", *tiers], lines)]
+
+
 def _paper_table(rows: list[dict], metric: str, policies: list[str], conds: list[str]) -> list[str]:
     by = {(r["policy"], r["condition"]): r for r in rows if r["metric"] == metric}
     lines = []
@@ -191,9 +219,13 @@ def write_report(
             lines += _paper_table(rows, metric, policies, conds)
         else:  # a grid of voices x rooms: one matrix per policy reads better than 45 columns
             lines += _matrix_tables(rows, metric, policies, key)
+            lines += _tier_table(rows, metric, policies, key)
         png = f"{metric}.png"
         if _plot_bars(rows, metric, key, out / png, label):
             lines += ["", f"![{metric} {label}]({png})"]
+    from s2g_bench.bench.tables import order_lines, table_v_lines
+
+    lines += table_v_lines(results) + order_lines(results["per_episode"])
     lines += ["", "## Every figure", ""]
     head = ["metric", "policy", "condition", "n seen", "n unseen", "S", "U", "H", "success"]
     head += ["grasp ms (median)", "failures"]

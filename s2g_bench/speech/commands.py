@@ -3,8 +3,12 @@
 A command names one target ("pick up the banana", "grasp the mug by its handle") or a sequence
 of two ("grasp the bear then the bottle", the paper's multi-object case). Objects are spoken by
 their display name or a synonym, parts by the category's ``grasp_parts``. The templates come in
-two sets: ``train`` phrasings, used to make training data, and ``heldout`` phrasings, kept for
-evaluating generalisation to wordings a policy has never heard.
+three sets: ``train`` phrasings, used to make training data, ``heldout`` phrasings, kept for
+evaluating generalisation to wordings a policy has never heard, and ``everyday`` phrasings, an
+evaluation tier of commands as people say them and the grammar does not generate: paraphrases,
+politeness, fillers, the object first ("could you please hand me the mug", "um, the banana,
+grab it"). The grammar proper is ``train`` + ``heldout`` (:data:`GRAMMAR`): the vocabulary and
+the JSGF grammar of the pocketsphinx cascade are made from those alone.
 
 The categories are the object library's (:func:`~s2g_bench.sim.catalog.load_categories`
 reads ``assets/objects/categories.json``), or any list of :class:`~s2g_bench.sim.catalog.Category`.
@@ -22,7 +26,8 @@ import numpy as np
 from s2g_bench.errors import ConfigError
 from s2g_bench.sim.catalog import Category
 
-Phrasing = Literal["train", "heldout"]
+Phrasing = Literal["train", "heldout", "everyday"]
+GRAMMAR: tuple[Phrasing, ...] = ("train", "heldout")  # what the ASR vocabulary and grammar cover
 
 # {obj} is an object phrase, {part} one of its grasp parts, {obj2} a second object.
 TEMPLATES: dict[Phrasing, dict[str, tuple[str, ...]]] = {
@@ -40,6 +45,30 @@ TEMPLATES: dict[Phrasing, dict[str, tuple[str, ...]]] = {
         "object": ("please take the {obj}", "can you lift the {obj}"),
         "part": ("grasp the {obj} at its {part}", "take hold of the {obj} by the {part}"),
         "sequence": ("first grab the {obj} and after that the {obj2}",),
+    },
+    # Evaluation only. A sequence template ends with {obj2}, so the envs can extend it to a
+    # third target with its connector.
+    "everyday": {
+        "object": (
+            "could you please hand me the {obj}",
+            "um, the {obj}, grab it",
+            "I need the {obj}, can you get it for me",
+            "would you mind passing me the {obj}",
+            "hey, get me that {obj} please",
+            "uh, pick the {obj} up for me, thanks",
+        ),
+        "part": (
+            "could you grab the {obj}, holding it by the {part}",
+            "um, take the {obj} by its {part} please",
+            "the {obj}, I want you to hold it by the {part}",
+            "please pick the {obj} up, you know, by the {part}",
+            "would you lift the {obj} for me by its {part}",
+        ),
+        "sequence": (
+            "could you get me the {obj} and after that the {obj2}",
+            "um, the {obj} first, then the {obj2}",
+            "please bring me the {obj}, and then the {obj2}",
+        ),
     },
 }
 
@@ -86,12 +115,12 @@ def sample_command(
     Args:
         rng: the random generator (the only source of randomness).
         categories: the objects that may be named.
-        phrasing: ``"train"`` or ``"heldout"`` templates.
+        phrasing: ``"train"``, ``"heldout"`` or ``"everyday"`` templates.
         kind: ``"object"``, ``"part"`` or ``"sequence"``; None draws object 30%, part 50%,
             sequence 20% (part only where the category has grasp parts).
     """
     if phrasing not in TEMPLATES:
-        raise ConfigError(f"phrasing must be 'train' or 'heldout', got {phrasing!r}")
+        raise ConfigError(f"phrasing must be one of {tuple(TEMPLATES)}, got {phrasing!r}")
     if not categories:
         raise ConfigError("no categories to make commands from")
     if kind is None:
@@ -128,11 +157,38 @@ def sample_commands(
     return [sample_command(rng, categories, phrasing=phrasing) for _ in range(n)]
 
 
+def rephrase(
+    targets: Sequence[Target],
+    categories: Sequence[Category],
+    rng: np.random.Generator,
+    phrasing: Phrasing = "everyday",
+) -> str:
+    """A command for the given targets in ``phrasing``'s templates, names drawn from ``rng``:
+    an object or part command for one target (its part when it has one), a sequence for two
+    (``"um, the mug first, then the bowl"`` for a mug and a bowl)."""
+    if phrasing not in TEMPLATES:
+        raise ConfigError(f"phrasing must be one of {tuple(TEMPLATES)}, got {phrasing!r}")
+    if not 1 <= len(targets) <= 2:
+        raise ConfigError(f"rephrase takes one or two targets, got {len(targets)}")
+    by_name = {c.name: c for c in categories}
+    for t in targets:
+        if t.category not in by_name:
+            raise ConfigError(f"unknown category {t.category!r} in the targets")
+    first = by_name[targets[0].category]
+    kind = "sequence" if len(targets) == 2 else "part" if targets[0].part else "object"
+    template = _pick(rng, TEMPLATES[phrasing][kind])
+    obj = _pick(rng, first.phrases)
+    if kind == "sequence":
+        return template.format(obj=obj, obj2=_pick(rng, by_name[targets[1].category].phrases))
+    return template.format(obj=obj, part=spoken(targets[0].part or ""))
+
+
 def vocabulary(categories: Sequence[Category]) -> list[str]:
-    """Every word any template can produce, sorted (for ASR prompts and dictionaries)."""
+    """Every word the grammar's templates (:data:`GRAMMAR`) can produce, sorted (for ASR
+    prompts and dictionaries)."""
     out: set[str] = set()
-    for groups in TEMPLATES.values():
-        for templates in groups.values():
+    for phrasing in GRAMMAR:
+        for templates in TEMPLATES[phrasing].values():
             for t in templates:
                 out.update(w for w in t.split() if not w.startswith("{"))
     for c in categories:
@@ -142,7 +198,8 @@ def vocabulary(categories: Sequence[Category]) -> list[str]:
 
 
 def jsgf_grammar(categories: Sequence[Category], name: str = "commands") -> str:
-    """A JSGF grammar accepting exactly the commands of every template and category."""
+    """A JSGF grammar accepting exactly the commands of the grammar's templates
+    (:data:`GRAMMAR`) over every category."""
 
     def alt(items: Sequence[str]) -> str:
         return "(" + " | ".join(dict.fromkeys(items)) + ")"
@@ -157,7 +214,7 @@ def jsgf_grammar(categories: Sequence[Category], name: str = "commands") -> str:
             lines.append(f"<p_{c.name}> = {alt(said(c.grasp_parts))};")
     objects = alt([f"<o_{c.name}>" for c in categories])
     rules = []
-    for groups in TEMPLATES.values():
+    for groups in (TEMPLATES[p] for p in GRAMMAR):
         rules += [t.replace("{obj}", objects) for t in groups["object"]]
         rules += [
             t.replace("{obj}", objects).replace("{obj2}", objects) for t in groups["sequence"]

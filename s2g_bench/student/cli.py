@@ -124,6 +124,7 @@ def _cmd_diagnose(args: argparse.Namespace) -> int:
         conditions,
         args.grid_limit,
         progress=not args.quiet,
+        trained_on=card["train"].get("voices") or ("joe",),  # the shipped students': joe
     )
     summary = {k: v for k, v in result.items() if k != "grid"}
     print(json.dumps(summary, indent=1))

@@ -7,9 +7,16 @@ a different object (shuffled: a rephrasing of the same object's command, "pick u
 "grasp the mug", is no mismatch, and its teacher [CLS] is nearly the same); it reports mean/std
 cosine similarity, the share of samples where matched beats shuffled (also per seen / unseen
 category), the teacher's own [CLS] margin between the true and the shuffled command
-(:func:`teacher_margin`), and the same (matched) per voice and per acoustic condition. It
-writes ``diagnose.json`` and three PNGs: the KDE of the three variants, a t-SNE of teacher /
-unprojected / projected embeddings, and one KDE per acoustic condition with a curve per voice.
+(:func:`teacher_margin`), and the within-scene discrimination of the matched [CLS]
+(:mod:`~s2g_bench.student.discrimination`: is it nearer the teacher's for the named object than
+for each other object of the image). Per voice and acoustic condition it reports the matched
+cosine, the discrimination and the student's detection S / U / H on the same items, each
+voice's tier for this student (``training``, ``near`` or ``far``, from the voices it was trained
+on: :func:`~s2g_bench.speech.voices.tier_of`), the figures averaged per tier, and per condition
+the Spearman rank correlation across voices of the cosine and of the discrimination with H. It
+writes ``diagnose.json`` and four PNGs: the KDE of the three variants, a t-SNE of teacher /
+unprojected / projected embeddings, one KDE per acoustic condition with a curve per voice, and
+H against cosine and against discrimination, a point per voice.
 """
 
 from __future__ import annotations
@@ -24,7 +31,9 @@ import torch
 from torch.nn import functional as F
 
 from s2g_bench.data.dataset import GraspDataset
+from s2g_bench.data.scoring import score_detections
 from s2g_bench.models.teacher import Teacher
+from s2g_bench.student.discrimination import discrimination, rival_table, spearman
 from s2g_bench.student.evaluate import sample_tokens, student_outputs
 from s2g_bench.student.kd import teacher_cls_table
 from s2g_bench.student.model import Student
@@ -108,9 +117,13 @@ def diagnose(
     conditions: Sequence[str] = (),
     grid_limit: int = 100,
     progress: bool = True,
+    trained_on: Sequence[str] = ("joe",),
 ) -> dict[str, Any]:
     """Runs the diagnosis on ``ds`` (clean training voice) and a voice x condition grid on its
-    first ``grid_limit`` samples; writes ``out/diagnose.json`` and the plots; returns the JSON."""
+    first ``grid_limit`` samples; writes ``out/diagnose.json`` and the plots; returns the JSON.
+
+    ``trained_on`` (voice names or sets) are the voices the student was trained on: they place
+    each voice of the grid in its tier."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     t_cls = teacher_cls_table(teacher, ds, progress)
@@ -127,10 +140,14 @@ def diagnose(
         "matched": _cos(matched, t_cls),
         "shuffled": _cos(shuffled, t_cls),
     }
+    rivals, rival_mask = rival_table(teacher, ds, progress)
+    clean = {k: _stats(v) for k, v in cos.items()}
+    disc = discrimination(matched, t_cls, rivals, rival_mask)
+    clean["matched"].update({k: v for k, v in disc.items() if k != "per_item"})
     result: dict[str, Any] = {
         "split": ds.split,
         "samples": len(ds),
-        "clean_training_voice": {k: _stats(v) for k, v in cos.items()},
+        "clean_training_voice": clean,
         "matched_beats_shuffled": float(np.mean(cos["matched"] > cos["shuffled"])),
         # the same comparison before projection (the paper: 50.7%)
         "unprojected_matched_beats_shuffled": float(
@@ -155,26 +172,111 @@ def diagnose(
     }
 
     grid: dict[str, dict[str, dict[str, Any]]] = {}
-    sub = GraspDataset(ds.root, ds.split, ds.crop, ds.map_scale, grid_limit)
+    sub = GraspDataset(ds.root, ds.split, ds.crop, ds.map_scale, min(grid_limit, len(ds)))
+    n = len(sub)
     for voice in voices:
         for condition in conditions:
-            tok = sample_tokens(student, sub, voice, condition)
-            c = _cos(student_outputs(student, sub, tok)["cls"], t_cls[: len(sub)])
+            tok = sample_tokens(student, sub, voice, condition, progress=progress)
+            outputs = student_outputs(student, sub, tok)
+            c = _cos(outputs["cls"], t_cls[:n])
+            d = discrimination(outputs["cls"], t_cls[:n], rivals[:n], rival_mask[:n])
+            det = score_detections(outputs["rects"], sub)["aggregated"]
             grid.setdefault(voice, {})[condition] = {
                 **_stats(c),
+                **{k: v for k, v in d.items() if k != "per_item"},
+                **{k: det[k] for k in ("S", "U", "H", "success")},
                 "values": [round(float(x), 4) for x in c],
             }
     if grid:
         cells = [(v, c, s["mean"]) for v, row in grid.items() for c, s in row.items()]
         worst = min(cells, key=lambda t: t[2])
+        keep = ["mean", "std", "min", "n", "discrimination", "discrimination_all", "margin"]
+        keep += ["items", "S", "U", "H", "success"]
         result["grid"] = {
-            v: {c: {k: s[k] for k in ("mean", "std", "min", "n")} for c, s in row.items()}
-            for v, row in grid.items()
+            v: {c: {k: s[k] for k in keep} for c, s in row.items()} for v, row in grid.items()
         }
         result["worst_cell"] = {"voice": worst[0], "condition": worst[1], "mean": worst[2]}
+        result.update(by_tier(result["grid"], trained_on))
     _plots(out, cos, t_cls.numpy(), raw, matched, grid)
+    if grid:
+        _plot_prediction(out, result["grid"])
     (out / "diagnose.json").write_text(json.dumps(result, indent=1) + "\n")
     return result
+
+
+def by_tier(
+    grid: dict[str, dict[str, dict[str, Any]]], trained_on: Sequence[str]
+) -> dict[str, Any]:
+    """Each voice's tier, the grid's figures averaged per tier and condition, and per
+    condition (and over every cell) the Spearman correlation across voices of the cosine and
+    of the discrimination with H and with the success rate."""
+    from s2g_bench.speech.voices import get_voice, resolve_voices, tier_of
+
+    heard = resolve_voices(trained_on)
+    tiers = {v: tier_of(v, heard) for v in grid}
+    conditions = list(dict.fromkeys(c for row in grid.values() for c in row))
+    figures = ("mean", "discrimination", "H", "success")
+    per_tier: dict[str, dict[str, dict[str, Any]]] = {}
+    correlation: dict[str, dict[str, Any]] = {}
+    for condition in conditions:
+        cells = {v: row[condition] for v, row in grid.items() if condition in row}
+        for tier in dict.fromkeys(tiers[v] for v in cells):
+            members = [v for v in cells if tiers[v] == tier]
+            per_tier.setdefault(condition, {})[tier] = {
+                "voices": members,
+                **{f: _nanmean([cells[v][f] for v in members]) for f in figures},
+            }
+        correlation[condition] = _correlation(list(cells.values()))
+    correlation["every_cell"] = _correlation([s for row in grid.values() for s in row.values()])
+    voices = {
+        v: {"tier": t, "engine": get_voice(v).engine, "set": get_voice(v).split}
+        for v, t in tiers.items()
+    }
+    return {
+        "trained_on": list(heard),
+        "voices": voices,
+        "tiers": per_tier,
+        "correlation": correlation,
+    }
+
+
+def _nanmean(values: list[float]) -> float:
+    """The mean of the finite values (NaN for none: H is NaN without unseen items)."""
+    kept = [float(x) for x in values if np.isfinite(x)]
+    return float(np.mean(kept)) if kept else float("nan")
+
+
+def _correlation(cells: list[dict[str, Any]]) -> dict[str, Any]:
+    """Spearman's rho across ``cells`` of the cosine and the discrimination with H and with the
+    success rate (every item, seen and unseen: less noisy than H on a few hundred items)."""
+    out: dict[str, Any] = {"cells": len(cells)}
+    for figure in ("H", "success"):
+        ys = [c[figure] for c in cells]
+        out[f"cosine_vs_{figure}"] = spearman([c["mean"] for c in cells], ys)
+        out[f"discrimination_vs_{figure}"] = spearman([c["discrimination"] for c in cells], ys)
+    return out
+
+
+def _plot_prediction(out: Path, grid: dict[str, dict[str, dict[str, Any]]]) -> None:
+    """H against the cosine and against the discrimination, a point per voice and condition."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 2, figsize=(8, 3.5), sharey=True)
+    for ax, key, label in zip(
+        axes, ("mean", "discrimination"), ("[CLS] cosine", "discrimination"), strict=True
+    ):
+        for voice, row in grid.items():
+            xs = [s[key] for s in row.values()]
+            ax.scatter(xs, [s["H"] for s in row.values()], s=12, label=voice)
+        ax.set_xlabel(label)
+    axes[0].set_ylabel("detection H")
+    axes[1].legend(fontsize=5, ncol=2)
+    fig.tight_layout()
+    fig.savefig(out / "predicts_h.png", dpi=120)
+    plt.close(fig)
 
 
 def _plots(

@@ -1,9 +1,14 @@
 """Training the student: L_grasp + lambda_KD * (1 - cos(student [CLS], teacher [CLS])).
 
-The student hears the training voice only, each clip speed-perturbed and put through a random
-noisy condition on the fly (:func:`~s2g_bench.student.speech_data.augmented`, seeded per (seed,
-epoch, sample)). Besides the grasp samples' commands it hears KD-only commands (by default
-over every category's names and parts, the unseen ones included; see
+The shipped students hear the training voice only, each clip speed-perturbed and put through a
+random noisy condition on the fly (:func:`~s2g_bench.student.speech_data.augmented`, seeded per
+(seed, epoch, sample)). ``voices`` makes a voice-diverse student: each sample's command (and
+each KD-only command) is heard in one voice drawn from that list per sample
+(:func:`~s2g_bench.student.speech_data.drawn_voice`), and ``speaker_augment`` sends that share
+of the clips through a drawn speaker augmentation
+(:mod:`~s2g_bench.speech.speaker_augment`) before the room; both off, training is bit for bit
+what it was before they existed. Besides the grasp samples' commands it hears KD-only
+commands (by default over every category's names and parts, the unseen ones included; see
 :mod:`~s2g_bench.student.vocabulary`; ``vocabulary_share`` of them per speech sample):
 command ``v`` is paired with train sample ``v``'s image, rides in that sample's batch, and
 adds its [CLS] term to L_KD (no grasp label), so the projector learns names beyond the seen
@@ -39,7 +44,7 @@ from s2g_bench.errors import ConfigError
 from s2g_bench.seeding import stable_seed
 from s2g_bench.student.kd import TeacherTargets, kd_lambda, kd_loss, teacher_cls_table
 from s2g_bench.student.model import Student, StudentConfig, speech_tokens
-from s2g_bench.student.speech_data import augmented, ensure_speech, sample_speech
+from s2g_bench.student.speech_data import augmented, drawn_voice, ensure_speech, sample_speech
 from s2g_bench.student.vocabulary import category_speech
 from s2g_bench.train.checkpoint import (
     latest_checkpoint,
@@ -76,6 +81,10 @@ class StudentTrainConfig:
         speed_perturb: Training clips play at a speed drawn in [1 - s, 1 + s] (0: off).
         vocabulary_share: KD-only commands over the categories' names per speech sample (0 to
             1); see :mod:`~s2g_bench.student.vocabulary`.
+        voices: Voices (names or sets, ``["training", "diverse"]``) each sample's command is
+            heard in, one drawn per sample; empty: each sample's own voice (``joe``).
+        speaker_augment: Probability that a training clip goes through a speaker augmentation
+            (tempo, pitch, formants, VTLP, tilt, microphone, codec; 0: off).
         seed: Initialisation, batch-order and augmentation seed.
         threads: torch CPU threads.
         val_limit: Val samples scored after each epoch (clean speech).
@@ -100,6 +109,8 @@ class StudentTrainConfig:
     seed: int = 0
     threads: int = 2
     val_limit: int = 300
+    voices: tuple[str, ...] = ()
+    speaker_augment: float = 0.0
 
     def __post_init__(self) -> None:
         if self.epochs < 1 or self.speech_samples < 1:
@@ -112,6 +123,21 @@ class StudentTrainConfig:
             raise ConfigError(f"query_kd_weight must be >= 0, got {self.query_kd_weight}")
         if not 0.0 <= self.kd_hold <= 1.0:
             raise ConfigError(f"kd_hold must be in [0, 1], got {self.kd_hold}")
+        if not 0.0 <= self.speaker_augment <= 1.0:
+            raise ConfigError(f"speaker_augment must be in [0, 1], got {self.speaker_augment}")
+        if isinstance(self.voices, str):
+            raise ConfigError(f"voices must be a list of names or sets, got {self.voices!r}")
+        if self.voices:
+            from s2g_bench.speech.voices import resolve_voices
+
+            resolve_voices(self.voices)  # UnknownObjectError naming the known voices
+
+    @property
+    def heard_voices(self) -> tuple[str, ...]:
+        """The voices ``voices`` names, sets expanded (empty: each sample's own)."""
+        from s2g_bench.speech.voices import resolve_voices
+
+        return resolve_voices(self.voices) if self.voices else ()
 
     @property
     def vocabulary_samples(self) -> int:
@@ -119,8 +145,14 @@ class StudentTrainConfig:
         return int(round(self.vocabulary_share * self.speech_samples))
 
     def to_json(self) -> dict[str, Any]:
+        """The config as JSON; ``voices`` and ``speaker_augment`` only when set, so the shipped
+        cards' and checkpoints' configs read as they were written."""
         d = asdict(self)
         d["model"] = self.model.to_json()
+        if not self.voices:
+            del d["voices"]
+        if not self.speaker_augment:
+            del d["speaker_augment"]
         return d
 
     @classmethod
@@ -151,21 +183,26 @@ def batch_clips(
     (seed, epoch, item) so a resumed run hears the same; and those items' batch positions."""
     idx = batch["index"].tolist()
     heard = [j for j, i in enumerate(idx) if i < len(vocab)]
+    voices = cfg.heard_voices
     items = [
         augmented(
-            sample_speech(train.samples[i]),
+            sample_speech(train.samples[i], drawn_voice(voices, cfg.seed, "item", i)),
             stable_seed(cfg.seed, epoch, i),
             cfg.p_clean,
             cfg.speed_perturb,
+            cfg.speaker_augment,
         )
         for i in idx
     ]
     commands = [
         augmented(
-            sample_speech({"speech": vocab[idx[j]]}),
+            sample_speech(
+                {"speech": vocab[idx[j]]}, drawn_voice(voices, cfg.seed, "vocabulary", idx[j])
+            ),
             stable_seed(cfg.seed, epoch, "vocabulary", idx[j]),
             cfg.p_clean,
             cfg.speed_perturb,
+            cfg.speaker_augment,
         )
         for j in heard
     ]
@@ -273,6 +310,14 @@ def train_student(cfg: StudentTrainConfig, progress: bool = True, device: str = 
     vocab = category_speech(cfg.vocabulary_samples, voice, cfg.seed)
     vocab_texts = [v["text"] for v in vocab]
     ensure_speech(train.samples + val.samples + [{"speech": v} for v in vocab], progress=progress)
+    if cfg.voices:  # each sample's clip in its drawn voice too (val stays in its own)
+        drawn = [drawn_voice(cfg.heard_voices, cfg.seed, "item", i) for i in range(len(train))]
+        drawn += [
+            drawn_voice(cfg.heard_voices, cfg.seed, "vocabulary", i) for i in range(len(vocab))
+        ]
+        ensure_speech(
+            train.samples + [{"speech": v} for v in vocab], progress=progress, drawn=drawn
+        )
     val_teacher = teacher_cls_table(teacher, val)
     t_setup = time.time()
     targets = TeacherTargets(cfg, teacher, train, vocab_texts, progress)

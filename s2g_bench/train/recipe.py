@@ -8,6 +8,10 @@ the machine's), with the model's fields under ``[config.model]``. ``train-teache
 NAME`` and ``train-student --recipe NAME`` train exactly that config; flags and ``--set
 key=value`` (dotted keys, TOML values) override single fields. Each exported card records
 the recipe's name, sha256 and any overrides (:meth:`Recipe.card_record`).
+
+A recipe whose policy is not shipped yet (prepared for a later run) says ``shipped = false``:
+it trains like any other, but no card under ``policies/`` is expected for it
+(:func:`shipped_recipes`).
 """
 
 from __future__ import annotations
@@ -36,6 +40,8 @@ class Recipe:
         config: The ``[config]`` table with the overrides applied.
         sha256: The file's sha256, hex.
         overrides: The ``key=value`` overrides applied, in order.
+        shipped: Whether ``policies/<name>`` holds the policy it trains (``shipped = false``
+            in the file: not yet).
     """
 
     name: str
@@ -44,6 +50,7 @@ class Recipe:
     config: dict[str, Any]
     sha256: str
     overrides: tuple[str, ...] = field(default=())
+    shipped: bool = True
 
     def card_record(self) -> dict[str, Any]:
         """What an exported card stores about the recipe it was trained from."""
@@ -56,6 +63,31 @@ class Recipe:
 def known_recipes() -> tuple[str, ...]:
     """The names of the recipes under ``recipes/``."""
     return tuple(sorted(p.stem for p in recipes_dir().glob("*.toml")))
+
+
+def shipped_recipes() -> tuple[str, ...]:
+    """The recipes whose policies are shipped (all but those that say ``shipped = false``).
+
+    Raises:
+        ConfigError: a recipe is not valid TOML or its ``shipped`` is not a boolean.
+    """
+    paths = [recipe_path(name) for name in known_recipes()]
+    return tuple(path.stem for path in paths if _shipped(_read(path)[1], path))
+
+
+def _shipped(doc: dict[str, Any], path: Path) -> bool:
+    value = doc.get("shipped", True)
+    if not isinstance(value, bool):
+        raise ConfigError(f"recipe {path}: shipped must be true or false, got {value!r}")
+    return value
+
+
+def _read(path: Path) -> tuple[bytes, dict[str, Any]]:
+    raw = path.read_bytes()
+    try:
+        return raw, tomllib.loads(raw.decode("utf-8"))
+    except (UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
+        raise ConfigError(f"recipe {path}: not valid TOML ({exc})") from exc
 
 
 def recipe_path(name_or_path: str | Path) -> Path:
@@ -89,11 +121,7 @@ def load_recipe(name_or_path: str | Path, kind: str, overrides: tuple[str, ...] 
             override is malformed.
     """
     path = recipe_path(name_or_path)
-    raw = path.read_bytes()
-    try:
-        doc = tomllib.loads(raw.decode("utf-8"))
-    except (UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
-        raise ConfigError(f"recipe {path}: not valid TOML ({exc})") from exc
+    raw, doc = _read(path)
     if doc.get("kind") != kind:
         raise ConfigError(
             f"recipe {path}: kind is {doc.get('kind')!r}, but this command trains a {kind} "
@@ -115,6 +143,7 @@ def load_recipe(name_or_path: str | Path, kind: str, overrides: tuple[str, ...] 
         config=config,
         sha256=hashlib.sha256(raw).hexdigest(),
         overrides=tuple(overrides),
+        shipped=_shipped(doc, path),
     )
 
 
