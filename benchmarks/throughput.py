@@ -116,13 +116,14 @@ def stages(args: argparse.Namespace, texts: list[str]) -> list[dict[str, Any]]:
         tokens, mask = teacher.text_tokens([text])
         return teacher.decode(feats, teacher.encode_cls(feats, tokens, mask)).numpy()
 
-    def cls_fn(feats: list[torch.Tensor], pairs: list[int]) -> torch.Tensor:
-        tokens, mask = teacher.text_tokens([texts[p] for p in pairs], batched=True)
-        return teacher.encode_cls(feats, tokens, mask)
+    def tokens_fn(pairs: list[int]) -> tuple[torch.Tensor, torch.Tensor]:
+        return teacher.text_tokens([texts[p] for p in pairs], batched=True)
 
-    teacher.text_tokens(texts)
+    teacher.text_tokens(texts)  # both text caches filled: the detector alone is timed
     teacher.text_tokens(texts, batched=True)
     with torch.no_grad():
+        one(images[0], texts[0])  # warm-up: each call's first-shape costs
+        detect_batch(teacher, images, tokens_fn, args.batch_size)
         for _ in range(args.rounds):
             single = []
             for image, text in zip(images, texts, strict=True):
@@ -131,7 +132,7 @@ def stages(args: argparse.Namespace, texts: list[str]) -> list[dict[str, Any]]:
                 t.setdefault("map decoding", []).append(decoding)
                 single.append(seconds + decoding)
             t.setdefault("detector single", []).append(sum(single))
-            clock(t, "detector batched", detect_batch, teacher, images, cls_fn, args.batch_size)
+            clock(t, "detector batched", detect_batch, teacher, images, tokens_fn, args.batch_size)
     audio_s = np.mean([len(c) for c in clips]) / 16_000
     rows = [
         {

@@ -113,15 +113,16 @@ def test_batched_predictions_equal_single_item_ones(data, noise):
 
 
 def test_an_items_batched_output_does_not_depend_on_its_batch(data):
-    """The same item, batched with different neighbours, in another order and a short last
-    chunk, gives the same floats bit for bit (the networks always see full chunks)."""
+    """The same item, batched with different neighbours, in another order, in a short last
+    chunk or repeated (computed once), gives the same floats bit for bit (the networks always
+    see full chunks)."""
     torch.set_num_threads(1)
     inputs = _inputs(data)
     for policy in _policies(data)[: 2 + len(STUDENTS)]:
         policy.batch_size = 4
         seen = [inp.visible_to(policy.modality) for inp in inputs]
         whole = policy.act_batch(seen)
-        for order in ([5, 2, 7], list(range(ITEMS))[::-1], [3]):
+        for order in ([5, 2, 7], list(range(ITEMS))[::-1], [3], [3, 5, 3, 3]):  # repeats too
             part = policy.act_batch([seen[i] for i in order])
             for k, i in enumerate(order):
                 np.testing.assert_array_equal(part[k].rect, whole[i].rect, err_msg=policy.name)

@@ -5,7 +5,8 @@ one) on many (image, command) pairs at once: each distinct image is encoded once
 one scene, and conditions that differ only in the voice, share it), with the fusion's keys and
 values of its tokens (:meth:`~s2g_bench.models.teacher.Teacher.image_memory`), in chunks of
 exactly ``IMAGE_CHUNK`` images; then the [CLS] and the decoder run in chunks of exactly
-``size`` pairs. A short chunk is filled by repeating its last entry, so every network call has the same
+``size`` pairs, each distinct (image, command) pair once (a text policy's input is the same
+under conditions that differ only in the voice or the room). A short chunk is filled by repeating its last entry, so every network call has the same
 batch size whatever the inputs: the floats of one pair do not depend on the pairs beside it
 (batch-size-dependent kernels would otherwise shift them by ~1e-6), and an item scores the same
 in any batch, unit or worker. The rectangles are decoded as ``act`` decodes them.
@@ -14,7 +15,7 @@ in any batch, unit or worker. The rectangles are decoded as ``act`` decodes them
 from __future__ import annotations
 
 import hashlib
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Hashable, Sequence
 
 import numpy as np
 import torch
@@ -68,9 +69,13 @@ def _encode_unique(model, images: Sequence[np.ndarray]) -> tuple[list, Memory, l
 
 @torch.no_grad()
 def detect_batch(
-    model, images: Sequence[np.ndarray], tokens_fn: TokensFn, size: int
+    model,
+    images: Sequence[np.ndarray],
+    tokens_fn: TokensFn,
+    size: int,
+    commands: Sequence[Hashable] | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Maps and top-1 rectangles of ``len(images)`` pairs.
+    """Maps and top-1 rectangles of ``len(images)`` (image, command) pairs.
 
     Args:
         model: The teacher or student, in eval mode, on any device.
@@ -78,17 +83,28 @@ def detect_batch(
         tokens_fn: ``tokens_fn(pairs)``: the fusion's input tokens (size, T, 384) and mask
             (size, T) of the listed pairs (indices into the inputs, a filled chunk).
         size: Pairs a [CLS] and decoder call.
+        commands: A key of each pair's command (its text, its waveform's digest); pairs with
+            the same image and key are computed once. None: every pair is its own.
 
     Returns:
         (N, 4, h, w) float32 maps over the crop and (N, 5) rectangles in image pixels.
     """
     feats_u, memory_u, index = _encode_unique(model, images)
+    keys = [(index[p], p if commands is None else commands[p]) for p in range(len(images))]
+    first: dict[tuple[int, Hashable], int] = {}
+    same = [first.setdefault(key, len(first)) for key in keys]  # each pair's distinct pair
+    distinct: list[int] = []  # the first pair of each distinct pair
+    for p, u in enumerate(same):
+        if u == len(distinct):
+            distinct.append(p)
     maps = []
-    for pairs, real in filled_chunks(len(images), size):
+    for chunk, real in filled_chunks(len(distinct), size):
+        pairs = [distinct[c] for c in chunk]
         rows = torch.tensor([index[p] for p in pairs], device=feats_u[0].device)
         feats = [f[rows] for f in feats_u]
         tokens, mask = tokens_fn(pairs)
         cls = model.cls_from_memory(tokens, mask, [(k[rows], v[rows]) for k, v in memory_u])
         maps.append(model.decode(feats, cls)[:real].cpu().numpy())
     out = np.concatenate(maps)
-    return out, maps_to_image_rects(out, model.cfg)
+    rects = maps_to_image_rects(out, model.cfg)
+    return out[same], rects[same]

@@ -83,13 +83,13 @@ class StudentPolicy(GraspPolicy):
         start = time.perf_counter()
         for inp in inps:
             image_batch(self.name, inp.image)  # the size check
-        encoder, tokens = self._encoder(), []
+        encoder, tokens, keys = self._encoder(), [], []
         for inp in inps:
             speech = self._speech(inp)
-            key = self._key(speech, inp.sample_rate)
-            if key not in self._tokens:
-                self._keep(key, encoder(speech, inp.sample_rate))
-            tokens.append(self._tokens[key])
+            keys.append(self._key(speech, inp.sample_rate))
+            if keys[-1] not in self._tokens:
+                self._keep(keys[-1], encoder(speech, inp.sample_rate))
+            tokens.append(self._tokens[keys[-1]])
         heard = torch.stack(tokens)  # (N, K + 1, 384)
 
         def tokens_fn(pairs: list[int]) -> tuple[torch.Tensor, torch.Tensor]:
@@ -97,7 +97,7 @@ class StudentPolicy(GraspPolicy):
             return tokens, torch.ones(tokens.shape[:2], dtype=torch.bool, device=tokens.device)
 
         images = [i.image for i in inps]
-        maps, rects = detect_batch(self.student, images, tokens_fn, self.batch_size)
+        maps, rects = detect_batch(self.student, images, tokens_fn, self.batch_size, keys)
         share = elapsed_ms(start) / len(inps)
         return [PolicyOutput(rects[k], maps[k], None, None, share) for k in range(len(inps))]
 

@@ -114,7 +114,8 @@ class TeacherPolicy(GraspPolicy):
 
     def act_batch(self, inps: Sequence[PolicyInput]) -> list[PolicyOutput]:
         """The grasps of several inputs: each clip transcribed (once per waveform), the
-        distinct images encoded once, the commands' tokens, [CLS] and maps stacked
+        distinct images encoded once, the commands' tokens, [CLS] and maps stacked, once per
+        distinct (image, command)
         (:func:`~s2g_bench.policies.batching.detect_batch`); ``grasp_ms`` is each input's
         share of the call."""
         from s2g_bench.policies.batching import detect_batch
@@ -136,7 +137,7 @@ class TeacherPolicy(GraspPolicy):
             return self.teacher.text_tokens([commands[p] for p in pairs], batched=True)
 
         images = [i.image for i in inps]
-        maps, rects = detect_batch(self.teacher, images, tokens_fn, self.batch_size)
+        maps, rects = detect_batch(self.teacher, images, tokens_fn, self.batch_size, commands)
         share = elapsed_ms(start) / len(inps)
         return [PolicyOutput(rects[k], maps[k], heard[k], None, share) for k in range(len(inps))]
 
