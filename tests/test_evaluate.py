@@ -14,6 +14,7 @@ from s2g_bench.bench.suites import list_suites, load_suite, parse_suite
 from s2g_bench.cli import main
 from s2g_bench.errors import ConfigError, S2GError, UnknownObjectError
 from s2g_bench.policies import registry
+from s2g_bench.speech.voices import resolve_voices
 
 TINY = {
     "name": "tiny",
@@ -63,7 +64,8 @@ def test_overrides_make_the_grid():
         "joe_fast/stationary/none",
         "joe_fast/stationary/mild",
     ]
-    assert len(parse_suite(TINY).override(voices=["unseen"]).conditions) == 8 * 2 * 2
+    unseen = len(resolve_voices("unseen"))  # the near and far tiers' voices
+    assert len(parse_suite(TINY).override(voices=["unseen"]).conditions) == unseen * 2 * 2
     suite = parse_suite(TINY).override(policies=["random"], reruns=1, items=0, seed=9)
     assert suite.policies == ("random",) and suite.reruns == 1 and suite.seed == 9
 
