@@ -304,3 +304,91 @@ def test_kwargs_round_trip_through_json_and_the_spec(env_id):
         assert np.array_equal(obs["rgb"], obs2["rgb"])
         other.close()
     env.close()
+
+
+def _grasp_of(info: dict, category: str) -> np.ndarray:
+    """The ground-truth oracle's rectangle for any object on the table, by category."""
+    rects, parts = info["object_grasps"][category]
+    return oracle_action({"target_grasps": rects, "target_grasp_parts": parts, "target_part": ""})
+
+
+def test_multi_object_order_any_counts_a_named_object_out_of_order():
+    """The second target grasped first: ``strict`` scores ``wrong_object`` and ends the episode,
+    ``any`` counts it and asks for the first; a non-named object is a failed attempt."""
+    assert gym.make("S2G-MultiObject-v0", **SMALL).unwrapped.order == "strict"  # v0's rule
+    for seed in range(20):
+        runs = {}
+        for order in ("strict", "any"):
+            env = gym.make("S2G-MultiObject-v0", order=order, **SMALL)
+            _, info = env.reset(seed=seed)
+            second = info["targets"][1]
+            runs[order] = (env, info, *env.step(_grasp_of(info, second))[1:])
+        env, info, reward, terminated, _, after = runs["any"]
+        if reward == 1.0:
+            break
+        for env, *_ in runs.values():
+            env.close()
+    else:
+        pytest.fail("the oracle never held a second target first in 20 seeds")
+    assert after["success"] and not terminated and after["held"] == [second]
+    assert after["target"] == second  # the step's result names what it held
+    assert after["target_index"] == 0 and not after["episode_success_strict"]  # next: the first
+    others = [c for c in after["objects"] if c not in after["targets"]]
+    if others and after["object_grasps"][others[0]][0].shape[0]:
+        _, reward, terminated, _, miss = env.step(_grasp_of(after, others[0]))
+        assert reward == 0.0 and not miss["success"] and not terminated
+    env_strict, _, reward, terminated, _, after = runs["strict"]
+    assert reward == 0.0 and terminated and after["failure_reason"] == "wrong_object"
+    assert not after["episode_success"] and after["held"] == []
+    env.close()
+    env_strict.close()
+
+
+def test_multi_object_order_any_is_bounded_and_strict_is_its_prefix():
+    env = gym.make("S2G-MultiObject-v0", order="any", **SMALL)
+    assert env.spec.max_episode_steps == 5  # a guard: never at an episode's last step
+    _, info = env.reset(seed=2)
+    n = len(info["targets"])
+    for k in range(n + 1):  # every attempt misses: one per target, plus one
+        _, reward, terminated, truncated, info = env.step(NO_GRASP)
+        assert reward == 0.0 and terminated == (k == n) and not truncated
+    assert info["max_attempts"] == n + 1 and not info["episode_success"]
+    with pytest.raises(ResetNeededError):
+        env.step(NO_GRASP)
+    strict = gym.make("S2G-MultiObject-v0", **SMALL)
+    for seed in range(3):  # the oracle in spoken order: the same observations under both rules
+        (oa, ia), (os_, is_) = env.reset(seed=seed), strict.reset(seed=seed)
+        done = False
+        while not done:
+            assert np.array_equal(oa["rgb"], os_["rgb"]) and ia["target"] == is_["target"]
+            oa, _, done, _, ia = env.step(oracle_action(ia))
+            os_, _, done_s, _, is_ = strict.step(oracle_action(is_))
+            assert (ia["success"], ia["held"]) == (is_["success"], is_["held"])
+            if not ia["success"]:
+                break
+        assert ia["episode_success_strict"] == is_["episode_success_strict"]
+        assert is_["episode_success"] == is_["episode_success_strict"]
+    env.close()
+    strict.close()
+
+
+def test_multi_object_kwargs_order_and_num_targets():
+    for seed in range(4):
+        env = gym.make("S2G-MultiObject-v0", num_targets=2, **SMALL)
+        assert len(env.reset(seed=seed)[1]["targets"]) == 2
+        env.close()
+    default = gym.make("S2G-MultiObject-v0", **SMALL)
+    explicit = gym.make("S2G-MultiObject-v0", num_targets=[2, 3], order="strict", **SMALL)
+    assert default.reset(seed=9)[1]["targets"] == explicit.reset(seed=9)[1]["targets"]
+    assert explicit.spec.kwargs["order"] == "strict"
+    default.close()
+    explicit.close()
+    for kwargs, message in (
+        ({"order": "sorted"}, "order must be one of"),
+        ({"num_targets": 4}, r"num_targets must be .* 2 <= min <= max <= 3"),
+        ({"num_targets": [3, 2]}, "num_targets must be"),
+    ):
+        with pytest.raises(ConfigError, match=message):
+            gym.make("S2G-MultiObject-v0", **kwargs, **SMALL)
+    with pytest.raises(ConfigError, match="unknown env option"):
+        gym.make("S2G-SingleObject-v0", order="any", **SMALL)

@@ -51,7 +51,7 @@ def test_shipped_suites_load():
     assert {"speech2grasp", "speech2grasp-nodwt", "whisper-cascade"} <= set(quick.policies)
     paper = load_suite("paper")
     assert paper.reruns == 10 and {"speech2grasp-50", "speech2grasp-75"} <= set(paper.policies)
-    assert [c.camera for c in paper.conditions] == ["none", "mild", "severe"]
+    assert [c.camera for c in paper.conditions][:3] == ["none", "mild", "severe"]  # then the -255s
     assert len(load_suite("robustness").conditions) == (1 + 8 + 5) * 5  # training, near, far
     assert load_suite("multi-object").execution.env == "S2G-MultiObject-v0"
 

@@ -37,7 +37,7 @@ def test_wer_against_an_independent_count():
         word_error_rate(["a"], [])
 
 
-@pytest.mark.parametrize("asr", ["whisper", "whisper_noprompt", "pocketsphinx"])
+@pytest.mark.parametrize("asr", ["whisper", "whisper_noprompt", "whisper_fast", "pocketsphinx"])
 def test_asr_transcribes_the_training_voice(asr):
     cats = categories()
     model = get_transcriber(asr, cats)
@@ -80,21 +80,52 @@ def test_pocketsphinx_grammar_only_answers_commands():
     }
 
 
-@pytest.mark.parametrize("asr", ["pocketsphinx", "whisper"])
+@pytest.mark.parametrize("asr", ["pocketsphinx", "whisper", "whisper_fast"])
 def test_a_clips_transcript_does_not_depend_on_what_was_decoded_before(asr):
     """One clip, then ten others, then the first again: the same transcript, and a fresh
     decoder's. (pocketsphinx kept its cepstral mean across clips: this babble clip read "grab
     the mug" fresh and "pick up the felt pen" after the ten others.)"""
     from s2g_bench.speech.pocketsphinx_asr import PocketsphinxASR
     from s2g_bench.speech.whisper_ct2 import WhisperASR
+    from s2g_bench.speech.whisper_fast import WhisperFastASR
 
     cats = categories()
     texts = [f"pick up the {c.display_name}" for c in cats[:11]]
     clips = [speak_command(t, "joe", "babble", seed=i)[0] for i, t in enumerate(texts)]
-    make = (lambda: PocketsphinxASR(cats)) if asr == "pocketsphinx" else WhisperASR
+    make = {
+        "pocketsphinx": lambda: PocketsphinxASR(cats),
+        "whisper": WhisperASR,
+        "whisper_fast": WhisperFastASR,
+    }[asr]
     model = make()
     first = model.transcribe(clips[0])
     assert model.transcribe(clips[0]) == first
     for clip in clips[1:]:
         model.transcribe(clip)
     assert model.transcribe(clips[0]) == first == make().transcribe(clips[0])
+
+
+def test_fast_whisper_decodes_a_short_window_with_a_bounded_length():
+    """``whisper_fast``: the clip's frames plus 10 s of zero features (even, at most 30 s), the
+    prompt before the start-of-transcript tokens, and ``max_length`` counting the prompt."""
+    from s2g_bench.speech.whisper_fast import FastDecodeOptions, WhisperFastASR
+
+    asr = get_transcriber("whisper_fast", categories())
+    assert isinstance(asr, WhisperFastASR) and asr.options.beam_size == 1
+    tok = asr.tokenizer
+    assert asr.prompt[0] == tok.sot_prev and asr.prompt[-1] == tok.no_timestamps
+    clip = speak_command(COMMANDS[2], "joe", "clean", seed=0)[0]
+    feats = asr._features(clip)
+    n = len(clip) // 160 + 1  # faster-whisper's frames of the clip
+    assert feats.shape[1] == 80 and feats.shape[2] % 2 == 0
+    assert n + 1000 <= feats.shape[2] <= n + 1001 and not feats[0, :, n + 1 :].any()
+    long = asr._features(np.tile(clip, 20))  # ~50 s: cut to Whisper's 30 s window
+    assert long.shape[2] == 3000
+    assert asr.max_length(2.0) == len(asr.prompt) + 12 + 16
+    assert asr.max_length(60.0) == 448
+    bare = get_transcriber("whisper_fast", None)
+    assert bare.prompt == [*tok.sot_sequence, tok.no_timestamps]
+    assert "bottle" in normalize_text(bare.transcribe(clip))
+    for bad in ({"pad_seconds": 31.0}, {"beam_size": 0}, {"repetition_penalty": 0.5}):
+        with pytest.raises(ConfigError):
+            FastDecodeOptions(**bad)

@@ -112,7 +112,7 @@ def add_subcommands(sub: argparse._SubParsersAction) -> None:
         "--camera-noise",
         nargs="+",
         default=None,
-        choices=["none", "mild", "severe"],
+        choices=["none", "mild", "severe", "mild-255", "severe-255"],
         help="replace the suite's camera noise levels",
     )
     p.add_argument(

@@ -3,13 +3,29 @@
 Episode ``e`` of a suite with n object splits is number ``e // n`` of split ``e % n``; its env
 seed comes from (suite seed, re-run, split, number), so every policy and condition meets the
 same scene. Every policy resets the env to that seed and acts until the episode ends: one
-attempt in ``S2G-SingleObject-v0``, one per target in ``S2G-MultiObject-v0``, whose episode
-succeeds only when every target is held in order. The row's latency is the first step's (the
-one that hears the command first).
+attempt in ``S2G-SingleObject-v0``; in ``S2G-MultiObject-v0`` the paper's protocol by default
+(``execution.order = "any"``): the command is spoken once, every step hands each policy that
+same utterance (speech policies the clip, text policies the text, cascades the clip, which
+they transcribe once and reuse), and inference repeats after each grasp until every named
+object is held or the attempts (one per target, plus one) run out. ``step`` tells a policy how
+many of the command's objects it holds so far, which a robot knows from its hand (a text
+policy reads that target from the command: :func:`~s2g_bench.policies.teacher_policies.sub_command`).
+
+A multi-object row scores both rules: ``success`` under the suite's ``order`` and
+``success_strict``, every target in the spoken order with no miss (what ``order = "strict"``
+would have scored: the two rules show the same observations up to their first difference).
+``execution.speech_segments = "oracle"`` instead hands speech policies a clip of the next
+target's command alone ("grasp the bottle"), segmented from the true text: an analysis option,
+never the default. The row's latency is the first step's (the one that hears the command
+first).
+
+A condition's ``task`` picks the env (:meth:`~s2g_bench.bench.suites.ExecutionConfig.env_for`);
+the envs are made once per worker and closed with it.
 """
 
 from __future__ import annotations
 
+import weakref
 from collections.abc import Callable
 from typing import Any
 
@@ -19,7 +35,9 @@ from s2g_bench.bench.runners import Unit, Worker, item_seed, ms
 from s2g_bench.bench.suites import Condition
 from s2g_bench.policies.base import GraspPolicy, PolicyInput, PolicyOutput
 
-Clip = Callable[[int], "np.ndarray | None"]
+Clip = Callable[[int], "np.ndarray | None"]  # the speech a policy hears, by targets held
+
+_ENVS: weakref.WeakKeyDictionary[Worker, dict[tuple, Any]] = weakref.WeakKeyDictionary()
 
 
 def run_execution(worker: Worker, unit: Unit) -> list[dict[str, Any]]:
@@ -31,8 +49,8 @@ def run_execution(worker: Worker, unit: Unit) -> list[dict[str, Any]]:
         split = splits[e % len(splits)]
         env_seed = item_seed("episode", suite.seed, unit.rerun, split, e // len(splits))
         for cond in suite.conditions:
-            env = worker.env(cond.camera, split)
-            clips: dict[int, np.ndarray | None] = {}  # by step, shared by the policies
+            env = _env(worker, cond, split)
+            clips: dict[int, np.ndarray | None] = {}  # shared by the policies
             for policy in worker.policies:
                 recorder = None
                 if e in unit.record:
@@ -62,6 +80,37 @@ def run_execution(worker: Worker, unit: Unit) -> list[dict[str, Any]]:
     return rows
 
 
+def _env(worker: Worker, cond: Condition, split: str) -> Any:
+    """The env of a condition's task, camera noise and object split, made once per worker."""
+    envs = _ENVS.get(worker)
+    if envs is None:
+        envs = _ENVS[worker] = {}
+        weakref.finalize(worker, _close, envs)
+    ex = worker.suite.execution
+    env_id, kwargs = ex.env_for(cond.task)
+    key = (env_id, cond.camera, split)
+    if key not in envs:
+        import gymnasium as gym
+
+        import s2g_bench  # noqa: F401  (registers the envs)
+
+        envs[key] = gym.make(
+            env_id,
+            resolution=ex.resolution,
+            camera_noise=cond.camera,
+            object_split=split,
+            speech=False,  # synthesized here, once per episode and condition
+            **kwargs,
+        )
+    return envs[key]
+
+
+def _close(envs: dict[tuple, Any]) -> None:
+    for env in envs.values():
+        env.close()
+    envs.clear()
+
+
 def _category_split(object_split: str, targets: str) -> str:
     """``seen`` / ``unseen`` for an episode (``mixed`` when a sequence holds both)."""
     if object_split != "all":
@@ -73,23 +122,24 @@ def _category_split(object_split: str, targets: str) -> str:
 
 
 def _clips(worker: Worker, clips: dict, instruction: str, cond: Condition, info: dict) -> Clip:
-    """``clip(step)``: the spoken command of target ``step``, made once per episode.
+    """``clip(held)``: what a speech policy hears when it holds ``held`` of the targets.
 
-    A sequence is spoken one target at a time ("grasp the bear", then "grasp the bottle"), so
-    that every policy hears the current target's command: a student cannot split a waveform at
-    "then" the way a cascade splits its transcript.
+    By default the one utterance of the whole command, whatever ``held`` is. With
+    ``execution.speech_segments = "oracle"`` a sequence is spoken one target at a time
+    ("grasp the bear", then "grasp the bottle"), each clip made once per episode.
     """
     from s2g_bench.policies.teacher_policies import sub_command
 
-    multi = "targets" in info
+    segments = "targets" in info and worker.suite.execution.speech_segments == "oracle"
     seed0 = int(info["speech_seed"])
 
-    def clip(step: int) -> np.ndarray | None:
-        if step not in clips:
-            text = sub_command(instruction, step) if multi else instruction
-            seed = seed0 if step == 0 else item_seed("step", seed0, step)
-            clips[step] = worker.speech(text, cond, seed)
-        return clips[step]
+    def clip(held: int) -> np.ndarray | None:
+        k = held if segments else 0
+        if k not in clips:
+            text = sub_command(instruction, k) if segments else instruction
+            seed = seed0 if k == 0 else item_seed("step", seed0, k)
+            clips[k] = worker.speech(text, cond, seed)
+        return clips[k]
 
     return clip
 
@@ -106,18 +156,21 @@ def _episode(
 ) -> dict[str, Any]:
     """Runs one episode of ``policy`` from a reset; the row's outcome fields."""
     outs: list[PolicyOutput] = []
-    reasons, step, done = [], 0, False
+    reasons: list[str] = []
+    grasped: list[str] = []  # per attempt: the category it held, "" on a miss
+    step, done = 0, False
     instruction = obs["instruction"]
     targets = list(info.get("targets", [info["target"]]))
     while not done:
+        held = len(info.get("held", ()))  # the command's objects held so far
         inp = PolicyInput(
             image=obs["rgb"],
             instruction=instruction,
-            speech=clip(step),
+            speech=clip(held),
             gt_rects=info["target_grasps"][: info["target_grasps_count"]],
             gt_parts=tuple(info["target_grasp_parts"]),
             target_part=info["target_part"],
-            step=step,
+            step=held,
             seed=item_seed("policy", worker.suite.seed, *key, policy.name, step),
         )
         outs.append(worker.act(policy, inp))
@@ -125,8 +178,12 @@ def _episode(
             recorder.log_policy(policy.name, outs[-1])
         obs, _, terminated, truncated, info = env.step(outs[-1].rect)
         reasons.append(info["failure_reason"] or "")
+        grasped.append("" if info["failure_reason"] else info["target"])
         step, done = step + 1, terminated or truncated
     success = bool(info.get("episode_success", info["success"]))
+    in_order = 0  # leading attempts that held the targets in the spoken order
+    while in_order < min(len(grasped), len(targets)) and grasped[in_order] == targets[in_order]:
+        in_order += 1
     return {
         "target": ",".join(targets),
         "instruction": instruction,
@@ -139,4 +196,14 @@ def _episode(
         "failure_reason": "" if success else next((r for r in reasons if r), "incomplete"),
         "cls_latency_ms": ms(outs[0].cls_ms),
         "latency_ms": ms(outs[0].grasp_ms),
+        **(
+            {
+                "order": info["order"],
+                "held": ",".join(info["held"]),
+                "success_strict": bool(info["episode_success_strict"]),
+                "steps_succeeded_strict": in_order,
+            }
+            if "targets" in info
+            else {}
+        ),
     }

@@ -22,6 +22,15 @@ dataset's test split, and execution of ``episodes`` episodes per object split in
     env = "S2G-SingleObject-v0"
     episodes = 3           # per object split; 0 skips execution
     object_splits = ["seen", "unseen"]
+    # S2G-MultiObject-v0 only (the defaults shown):
+    # order = "any"            # the paper's protocol; also scores "strict" (the spoken order)
+    # num_targets = [2, 3]     # targets a command names
+    # speech_segments = "whole"  # one utterance of the whole command; "oracle": one per target
+
+A condition may also name a ``task``, ``"single"`` (``S2G-SingleObject-v0``) or ``"multi"``
+(``S2G-MultiObject-v0``), to run both in one suite (``[grid]`` takes ``task = ["single",
+"multi"]``; its name gains ``/single`` or ``/multi``); without one it runs ``execution.env``.
+A suite whose conditions name tasks runs no detection.
 
 A suite may also say where its networks run (``device = "cpu"``, the default, ``"cuda"`` or
 ``"auto"``; :mod:`s2g_bench.device`). :meth:`Suite.override` applies the command line's
@@ -42,18 +51,23 @@ from s2g_bench.configs import config_from_dict
 from s2g_bench.errors import ConfigError, UnknownObjectError
 from s2g_bench.paths import tasks_dir
 
-CAMERA_LEVELS = ("none", "mild", "severe")
+CAMERA_LEVELS = ("none", "mild", "severe", "mild-255", "severe-255")  # sim.camera_noise presets
+TASK_ENVS = {"single": "S2G-SingleObject-v0", "multi": "S2G-MultiObject-v0"}  # Condition.task
+SPEECH_SEGMENTS = ("whole", "oracle")
 _TOP_KEYS = {"name", "description", "seed", "reruns", "policies", "conditions", "grid"}
 _TOP_KEYS |= {"detection", "execution", "device"}
 
 
 @dataclass(frozen=True)
 class Condition:
-    """What a policy hears and sees: a voice, an acoustic condition and a camera noise level."""
+    """What a policy hears and sees: a voice, an acoustic condition and a camera noise level,
+    and, for a suite that runs both envs, the ``task`` (``"single"`` or ``"multi"``; "" runs
+    the suite's ``execution.env``)."""
 
     voice: str
     acoustic: str = "clean"
     camera: str = "none"
+    task: str = ""
 
     def __post_init__(self) -> None:
         from s2g_bench.speech import acoustics, voices
@@ -64,11 +78,17 @@ class Condition:
             raise UnknownObjectError(
                 f"unknown camera noise {self.camera!r}; known: {', '.join(CAMERA_LEVELS)}"
             )
+        if self.task and self.task not in TASK_ENVS:
+            raise UnknownObjectError(
+                f"unknown task {self.task!r}; known: {', '.join(TASK_ENVS)} (or none)"
+            )
 
     @property
     def name(self) -> str:
-        """``voice/acoustic/camera``, e.g. ``joe/clean/none``."""
-        return f"{self.voice}/{self.acoustic}/{self.camera}"
+        """``voice/acoustic/camera``, e.g. ``joe/clean/none``, and ``/task`` when it has one."""
+        return f"{self.voice}/{self.acoustic}/{self.camera}" + (
+            f"/{self.task}" if self.task else ""
+        )
 
 
 @dataclass(frozen=True)
@@ -110,12 +130,24 @@ class ExecutionConfig:
         episodes: Episodes per object split and condition; 0 skips execution.
         object_splits: Category splits to draw objects from; each gives S or U.
         resolution: Head-camera side, pixels (the learned policies need 224).
+        order: The multi-object env's rule: ``"any"`` (the paper's protocol: every named
+            object, in any order, one spare attempt; the rows also score ``"strict"``) or
+            ``"strict"`` (in the spoken order, the episode ending at the first miss).
+        num_targets: Objects a multi-object command names, an inclusive ``(min, max)`` in
+            [2, 3].
+        speech_segments: What a speech policy hears at each step of a sequence: ``"whole"``,
+            the one utterance of the whole command (every policy's input, the default), or
+            ``"oracle"``, a clip of the next target's command alone ("grasp the bottle"),
+            segmented from the true text: an analysis option no user could give.
     """
 
     env: str = "S2G-SingleObject-v0"
     episodes: int = 0
     object_splits: tuple[str, ...] = ("seen", "unseen")
     resolution: int = 224
+    order: str = "any"
+    num_targets: tuple[int, int] = (2, 3)
+    speech_segments: str = "whole"
 
     def __post_init__(self) -> None:
         from s2g_bench.envs.config import OBJECT_SPLITS
@@ -128,6 +160,24 @@ class ExecutionConfig:
         bad = [s for s in self.object_splits if s not in OBJECT_SPLITS]
         if bad or not self.object_splits:
             raise ConfigError(f"execution.object_splits must be from {OBJECT_SPLITS}, got {bad}")
+        from s2g_bench.envs.multi_object import ORDERS, _target_counts
+
+        if self.order not in ORDERS:
+            raise ConfigError(f"execution.order must be one of {ORDERS}, got {self.order!r}")
+        object.__setattr__(self, "num_targets", _target_counts(self.num_targets))
+        if self.speech_segments not in SPEECH_SEGMENTS:
+            raise ConfigError(
+                f"execution.speech_segments must be one of {SPEECH_SEGMENTS}, "
+                f"got {self.speech_segments!r}"
+            )
+
+    def env_for(self, task: str = "") -> tuple[str, dict[str, Any]]:
+        """The env id and its kwargs beyond resolution, camera noise, split and speech, for a
+        condition's ``task`` ("" is :attr:`env`)."""
+        env = TASK_ENVS.get(task, self.env)
+        if env == "S2G-MultiObject-v0":
+            return env, {"order": self.order, "num_targets": list(self.num_targets)}
+        return env, {}
 
 
 @dataclass(frozen=True)
@@ -160,6 +210,11 @@ class Suite:
             raise ConfigError(f"suite {self.name!r} has no conditions")
         if len(set(self.conditions)) != len(self.conditions):
             raise ConfigError(f"suite {self.name!r} repeats a condition")
+        if self.detection.items and any(c.task for c in self.conditions):
+            raise ConfigError(
+                f"suite {self.name!r}: conditions that name a task run execution only; "
+                "set detection.items = 0"
+            )
 
     def to_json(self) -> dict[str, Any]:
         d = asdict(self)
@@ -186,9 +241,9 @@ class Suite:
         combination of the given (or, for an axis not given, the suite's own) values.
         """
         s = self
-        if voices or acoustic or camera:
+        if voices or acoustic or camera:  # the tasks, if any, are kept
             axes = [list(dict.fromkeys(getattr(c, k) for c in s.conditions)) for k in _AXES]
-            given = (_voice_names(voices) if voices else None, acoustic, camera)
+            given = (_voice_names(voices) if voices else None, acoustic, camera, None)
             axes = [list(g) if g else a for g, a in zip(given, axes, strict=True)]
             s = replace(s, conditions=_grid(*axes))
         if policies:
@@ -208,7 +263,7 @@ class Suite:
         return s
 
 
-_AXES = ("voice", "acoustic", "camera")
+_AXES = ("voice", "acoustic", "camera", "task")
 
 
 def _voice_names(selection: Sequence[str]) -> list[str]:
@@ -218,8 +273,15 @@ def _voice_names(selection: Sequence[str]) -> list[str]:
     return list(dict.fromkeys(v for sel in selection for v in resolve_voices(sel)))
 
 
-def _grid(voices: Sequence[str], acoustic: Sequence[str], camera: Sequence[str]):
-    return tuple(Condition(v, a, c) for v, a, c in itertools.product(voices, acoustic, camera))
+def _grid(
+    voices: Sequence[str],
+    acoustic: Sequence[str],
+    camera: Sequence[str],
+    tasks: Sequence[str] = ("",),
+) -> tuple[Condition, ...]:
+    return tuple(
+        Condition(v, a, c, t) for v, a, c, t in itertools.product(voices, acoustic, camera, tasks)
+    )
 
 
 def list_suites() -> tuple[str, ...]:
@@ -236,12 +298,13 @@ def parse_suite(data: dict[str, Any], where: str = "suite") -> Suite:
         raise ConfigError(f"{where}: give either 'conditions' or a [grid], not both or neither")
     if "grid" in data:
         g = data["grid"]
-        if not isinstance(g, dict) or set(g) - {"voices", "acoustic", "camera"}:
-            raise ConfigError(f"{where}: [grid] takes voices, acoustic and camera lists")
+        if not isinstance(g, dict) or set(g) - {"voices", "acoustic", "camera", "task"}:
+            raise ConfigError(f"{where}: [grid] takes voices, acoustic, camera and task lists")
         conditions = _grid(
             _voice_names(g.get("voices", ["joe"])),
             g.get("acoustic", ["clean"]),
             g.get("camera", ["none"]),
+            g.get("task", [""]),
         )
     else:
         conditions = tuple(

@@ -155,10 +155,11 @@ class TabletopGraspEnv(gym.Env):
     def step(self, action):
         check_call(self._phase, "step")
         action = check_action(action, self.action_space)
-        target = self.targets[self.step_index]
+        target = self.targets[self._target_index()]
         outcome = self._attempt(action, target)
+        scored = outcome.held[0] if outcome.success else target  # success holds one target
         result = {
-            "target": self._category(target),
+            "target": self._category(scored),
             **self.evaluate(outcome),
             "grasped_object": ",".join(self._category(n) for n in outcome.held),
             "arm": outcome.arm,
@@ -180,6 +181,10 @@ class TabletopGraspEnv(gym.Env):
         """Moves the episode on after an attempt; returns whether it terminated."""
         self.step_index += 1
         return True
+
+    def _target_index(self) -> int:
+        """Index in ``targets`` of the target the next attempt is for (``info["target"]``)."""
+        return min(self.step_index, len(self.targets) - 1)
 
     def render(self):
         """The third-person view, ``(360, 480, 3)`` uint8, with ``render_mode="rgb_array"``."""
@@ -254,7 +259,7 @@ class TabletopGraspEnv(gym.Env):
         return obs
 
     def _get_info(self) -> dict[str, Any]:
-        i = min(self.step_index, len(self.targets) - 1)
+        i = self._target_index()
         target = self.targets[i]
         gt = self._gt_of(target)
         return {

@@ -15,6 +15,10 @@ _ENTRY_POINTS = {
     "S2G-SingleObject-v0": "s2g_bench.envs.single_object:SingleObjectEnv",
     "S2G-MultiObject-v0": "s2g_bench.envs.multi_object:MultiObjectEnv",
 }
+# TimeLimit steps, a guard above the envs' own ends: a single-object episode takes one step, a
+# multi-object one at most four (three targets plus the spare attempt of order="any"), so
+# neither is ever truncated at its last step.
+_MAX_EPISODE_STEPS = {"S2G-SingleObject-v0": 3, "S2G-MultiObject-v0": 5}
 _VECTOR_ENTRY_POINTS = {
     "S2G-SingleObject-v0": "s2g_bench.envs.vector:make_single_object_vec",
     "S2G-MultiObject-v0": "s2g_bench.envs.vector:make_multi_object_vec",
@@ -29,5 +33,5 @@ def register_envs() -> None:
                 id=env_id,
                 entry_point=_ENTRY_POINTS[env_id],
                 vector_entry_point=_VECTOR_ENTRY_POINTS[env_id],
-                max_episode_steps=3,
+                max_episode_steps=_MAX_EPISODE_STEPS[env_id],
             )

@@ -1,7 +1,28 @@
-"""Poisson-Gaussian camera noise, as in the paper's robustness tables.
+"""Poisson-Gaussian camera noise, as in the paper's robustness tables, in two readings.
 
 For an image ``x`` scaled to [0, 1]: ``y = Poisson(lam * x) / lam + N(0, sigma^2)``, clipped to
-[0, 1] and quantised back to uint8. Smaller ``lam`` means fewer photons, so more shot noise.
+[0, 1] and quantised back to uint8. Smaller ``lam`` means fewer photons, so more shot noise;
+the standard deviation at intensity ``x`` is ``sqrt(x / lam + sigma^2)`` (:meth:`CameraNoise.std`).
+
+The paper gives "mild" as lambda 30, sigma 0.01 and "severe" as lambda 10, sigma 0.02 (the
+PoGaIN model it cites), without the intensity scale. Two readings, both presets:
+
+=================  ===============  =================================  ==================
+preset             lam (in [0, 1])  reading                            std at mid-grey
+=================  ===============  =================================  ==================
+``mild``           30               lambda photons at full intensity   0.129 (33 levels)
+``severe``         10               (intensities in [0, 1], PoGaIN's)  0.224 (57 levels)
+``mild-255``       30 x 255 = 7650  lambda photons per grey level      0.0129 (3.3 levels)
+``severe-255``     10 x 255 = 2550  (intensities in 0-255, the draw    0.0244 (6.2 levels)
+                                    ``Poisson(lam * X) / lam`` on the
+                                    uint8 image), sigma in [0, 1]
+=================  ===============  =================================  ==================
+
+(mid-grey x = 0.5, e.g. ``sqrt(0.5 / 30 + 0.01^2) = 0.129``; in grey levels, times 255.) The
+first reading, the default one, is heavy: the text teacher keeps about a sixth of its clean H
+under ``mild``, where the paper's teacher keeps 91%. The 0-255 reading is the one that the
+paper's table implies (``docs/results.md#camera-noise-readings`` measures both); the suites
+name both (``tasks/paper.toml``).
 """
 
 from __future__ import annotations
@@ -36,6 +57,11 @@ class CameraNoise:
         if not np.isfinite(self.sigma) or not 0 <= self.sigma <= 1:
             raise ConfigError(f"camera noise sigma must be in [0, 1], got {self.sigma!r}")
 
+    def std(self, x: float) -> float:
+        """Standard deviation of the noise at intensity ``x`` in [0, 1], before clipping and
+        quantisation, in [0, 1] units: ``sqrt(x / lam + sigma^2)``."""
+        return float(np.sqrt(x / self.lam + self.sigma**2))
+
     def apply(self, rgb: np.ndarray, rng: np.random.Generator) -> np.ndarray:
         """Returns a noisy copy of a (H, W, 3) uint8 image."""
         x = rgb.astype(np.float64) / 255.0
@@ -43,10 +69,22 @@ class CameraNoise:
         return np.clip(np.rint(y * 255.0), 0, 255).astype(np.uint8)
 
 
+GREY_LEVELS = 255.0  # the 0-255 reading: lambda counts photons per grey level
+
+
+def per_grey_level(lam: float, sigma: float) -> CameraNoise:
+    """The paper's ``lambda`` read as photons per grey level of a 0-255 image (sigma stays in
+    [0, 1] units): ``Poisson(lam * X) / lam`` on ``X = 255 x`` is this class's draw with
+    ``lam * 255``."""
+    return CameraNoise(lam=lam * GREY_LEVELS, sigma=sigma)
+
+
 NOISE_PRESETS: dict[str, CameraNoise | None] = {
     "none": None,
     "mild": CameraNoise(lam=30.0, sigma=0.01),
     "severe": CameraNoise(lam=10.0, sigma=0.02),
+    "mild-255": per_grey_level(30.0, 0.01),
+    "severe-255": per_grey_level(10.0, 0.02),
 }
 
 
@@ -84,7 +122,8 @@ def noisy_images(
 
     Args:
         images: (S, 3, H, W) uint8.
-        spec: a preset name (``"none"``, ``"mild"``, ``"severe"``), parameters, or None.
+        spec: a preset name (``"none"``, ``"mild"``, ``"severe"``, ``"mild-255"``,
+            ``"severe-255"``), parameters, or None.
         seeds: (S,) each image's scene seed; image ``k``'s noise is drawn from
             (seeds[k], rerun) alone, so every policy sees the same noisy pixels.
         rerun: the re-run index.

@@ -5,12 +5,14 @@ name                   what
 =====================  ==============================================================
 ``whisper``            Whisper tiny.en (int8), prompted with example commands and object names
 ``whisper_noprompt``   the same without a prompt
+``whisper_fast``       Whisper tiny.en (int8) on the command plus 10 s, not 30 s, greedy, with
+                       repetition controls, the same prompt (:mod:`~s2g_bench.speech.whisper_fast`)
 ``pocketsphinx``       pocketsphinx with a JSGF grammar of the exact commands
 ``pocketsphinx_lm``    pocketsphinx with its general US English language model
 =====================  ==============================================================
 
 The prompt and the grammar need the object categories; without them (``None``)
-``whisper`` and ``pocketsphinx`` fall back to their unprompted / language-model forms.
+``whisper``, ``whisper_fast`` and ``pocketsphinx`` fall back to their unprompted / language-model forms.
 """
 
 from __future__ import annotations
@@ -26,7 +28,7 @@ from s2g_bench.errors import ConfigError
 from s2g_bench.sim.catalog import Category
 from s2g_bench.speech.commands import vocabulary, words
 
-ASR_NAMES = ("whisper", "whisper_noprompt", "pocketsphinx", "pocketsphinx_lm")
+ASR_NAMES = ("whisper", "whisper_noprompt", "whisper_fast", "pocketsphinx", "pocketsphinx_lm")
 
 
 class Transcriber(Protocol):
@@ -48,9 +50,13 @@ def _load(name: str, categories: tuple[Category, ...] | None) -> Transcriber:
 
         prompt = (
             command_prompt([c.display_name for c in categories])
-            if name == "whisper" and categories
+            if name != "whisper_noprompt" and categories
             else None
         )
+        if name == "whisper_fast":
+            from s2g_bench.speech.whisper_fast import FastDecodeOptions, WhisperFastASR
+
+            return WhisperFastASR("int8", options=FastDecodeOptions(initial_prompt=prompt))
         return WhisperASR("int8", options=DecodeOptions(initial_prompt=prompt))
     from s2g_bench.speech.pocketsphinx_asr import PocketsphinxASR
 

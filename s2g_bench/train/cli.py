@@ -191,7 +191,7 @@ def add_subcommands(sub: argparse._SubParsersAction) -> None:
         "--camera-noise",
         nargs="*",
         default=[],
-        choices=["mild", "severe"],
+        choices=["mild", "severe", "mild-255", "severe-255"],
         help="also score under these seeded camera-noise levels",
     )
     p.add_argument(
