@@ -103,3 +103,14 @@ def test_engine_settings_are_checked():
         KokoroParams("af_heart")
     with pytest.raises(ConfigError, match="MBROLA voice"):
         MbrolaParams("de1")
+
+
+def test_the_voice_diverse_recipe_hears_no_far_engine():
+    from s2g_bench.train.recipe import load_recipe
+
+    config = load_recipe("speech2grasp-voices", "student").config
+    heard = [voices.get_voice(v) for v in voices.resolve_voices(config["voices"])]
+    assert len({v.family for v in heard}) >= 3 and len({v.base_speaker for v in heard}) >= 10
+    for name in voices.resolve_voices("far"):
+        assert voice_tier(voices.get_voice(name), heard) == "far"
+        assert voices.get_voice(name).family not in {v.family for v in heard}

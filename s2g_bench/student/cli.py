@@ -172,7 +172,12 @@ def add_subcommands(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--data", default=default_data)
     p.add_argument("--split", default="test", choices=["train", "val", "test"])
     p.add_argument("--limit", type=positive_int, default=None, help="first N samples")
-    p.add_argument("--voices", nargs="+", default=["all"], help="voice set or names; none")
+    p.add_argument(
+        "--voices",
+        nargs="+",
+        default=["training", "near", "far"],
+        help="voice sets or names (all: every voice); none",
+    )
     p.add_argument("--conditions", nargs="+", default=["all"], help="conditions, all or none")
     p.add_argument(
         "--grid-limit", type=positive_int, default=100, help="samples a voice x condition cell"

@@ -247,13 +247,14 @@ def _nanmean(values: list[float]) -> float:
 
 
 def _correlation(cells: list[dict[str, Any]]) -> dict[str, Any]:
-    """Spearman's rho across ``cells`` of the cosine and the discrimination with H and with the
+    """Spearman's rho across ``cells`` of the cosine and the discrimination figures with H and with the
     success rate (every item, seen and unseen: less noisy than H on a few hundred items)."""
     out: dict[str, Any] = {"cells": len(cells)}
     for figure in ("H", "success"):
         ys = [c[figure] for c in cells]
         out[f"cosine_vs_{figure}"] = spearman([c["mean"] for c in cells], ys)
-        out[f"discrimination_vs_{figure}"] = spearman([c["discrimination"] for c in cells], ys)
+        for x in ("discrimination", "discrimination_all", "margin"):
+            out[f"{x}_vs_{figure}"] = spearman([c[x] for c in cells], ys)
     return out
 
 
