@@ -1,26 +1,32 @@
 """How a suite scales with workers: 1 and 2 local worker processes, and Ray on 1 and 2 nodes.
 
-    python benchmarks/scaling.py                        # quick, 16 items, 2 episodes a split
+    python benchmarks/scaling.py                        # quick, 32 items, 2 episodes a split
     python benchmarks/scaling.py --items 8 --episodes 1 --policies gt-oracle text-oracle
 
-Every configuration runs the same suite, side by side in one run, after an untimed run that
-fills the speech cache (so that none of them pays for synthesis the others get free); the
-figure is ``evaluate_suite``'s wall time, workers' start-up (policies loaded and warmed up)
-included. The Ray nodes are simulated on this machine (``ray.cluster_utils.Cluster``, one CPU
-a node), so they share its cores as the local workers do. Every configuration must give the
-1-worker run's results (latencies aside); the script says whether they did. Issue 52 asks
-that 2 workers run a suite at least 1.7x as fast as 1.
+Every configuration runs the same suite, one after the other in one run, after an untimed run
+that fills the speech cache (so that none of them pays for synthesis the others get free).
+Each runs in a fresh process that has imported the package but loaded no policy, so each pays
+its own workers' start-up (policies loaded and warmed up: in that process for 1 local
+worker, in spawned processes or Ray actors otherwise); the figure is ``evaluate_suite``'s wall
+time, split at the first row a worker reports (``evaluate``'s progress counts, recorded by
+wrapping :class:`~s2g_bench.progress.Counts`). The Ray nodes are simulated on this machine
+(``ray.cluster_utils.Cluster``, one CPU a node, started before the clock), so they share its
+cores as the local workers do. Every configuration must give the 1-worker run's results
+(latencies aside); the script says whether they did. Issue 52 asks that 2 workers run a suite
+at least 1.7x as fast as 1.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
+import multiprocessing
+import os
 import tempfile
 import time
 from pathlib import Path
 from typing import Any
 
-from s2g_bench.bench.evaluate import evaluate_suite
 from s2g_bench.bench.suites import Suite, load_suite
 
 
@@ -32,36 +38,58 @@ def _strip_latency(x: Any) -> Any:
     return x
 
 
-def _local(suite: Suite, out: Path, workers: int) -> tuple[float, dict]:
-    t0 = time.perf_counter()
-    results = evaluate_suite(suite, out, workers=workers, progress=False)
-    return time.perf_counter() - t0, results
+def _child(backend: str, n: int, suite: Suite, out: str, answer: Any) -> None:
+    """One configuration, in a fresh process: (wall s, first row s) to ``answer``."""
+    from s2g_bench.bench import evaluate
+    from s2g_bench.progress import Counts
 
+    first: list[float] = []
 
-def _ray(suite: Suite, out: Path, nodes: int) -> tuple[float, dict]:
-    """On a simulated cluster of ``nodes`` nodes of one CPU (its start-up not timed)."""
-    import ray
-    from ray.cluster_utils import Cluster
+    class TimedCounts(Counts):
+        def __init__(self, update: Any) -> None:
+            def timed(k: int) -> None:
+                if not first and k > 0:
+                    first.append(time.perf_counter())
+                update(k)
 
-    cluster = Cluster(
-        initialize_head=True, head_node_args={"num_cpus": 1, "include_dashboard": False}
-    )
-    for _ in range(nodes - 1):
-        cluster.add_node(num_cpus=1)
-    ray.init(address=cluster.address, logging_level="WARNING")
+            super().__init__(timed)
+
+    evaluate.Counts = TimedCounts  # type: ignore[misc]
+    cluster = None
+    if backend == "ray":
+        import ray
+        from ray.cluster_utils import Cluster
+
+        cluster = Cluster(
+            initialize_head=True, head_node_args={"num_cpus": 1, "include_dashboard": False}
+        )
+        for _ in range(n - 1):
+            cluster.add_node(num_cpus=1)
+        ray.init(address=cluster.address, logging_level="WARNING")
     try:
         t0 = time.perf_counter()
-        results = evaluate_suite(suite, out, workers=nodes, progress=False, backend="ray")
-        return time.perf_counter() - t0, results
+        evaluate.evaluate_suite(suite, out, workers=n, progress=False, backend=backend)
+        answer.put((time.perf_counter() - t0, first[0] - t0))
     finally:
-        ray.shutdown()
-        cluster.shutdown()
+        if cluster is not None:
+            ray.shutdown()
+            cluster.shutdown()
+
+
+def _run(backend: str, n: int, suite: Suite, out: Path) -> tuple[float, float, dict]:
+    ctx = multiprocessing.get_context("spawn")
+    answer = ctx.Queue()
+    child = ctx.Process(target=_child, args=(backend, n, suite, str(out), answer))
+    child.start()
+    wall, start = answer.get()
+    child.join()
+    return wall, start, json.loads((out / "results.json").read_text())
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--suite", default="quick")
-    parser.add_argument("--items", type=int, default=16, help="detection items")
+    parser.add_argument("--items", type=int, default=32, help="detection items")
     parser.add_argument("--episodes", type=int, default=2, help="execution episodes a split")
     parser.add_argument(
         "--policies", nargs="+", default=["gt-oracle", "text-oracle", "whisper-cascade"]
@@ -71,32 +99,40 @@ def main() -> None:
     suite = load_suite(args.suite).override(
         items=args.items, episodes=args.episodes, policies=args.policies
     )
-    rows_per_run = len(suite.conditions) * len(suite.policies) * suite.reruns
-    rows_per_run *= args.items + args.episodes * len(suite.execution.object_splits)
+    rows = len(suite.conditions) * len(suite.policies) * suite.reruns
+    rows *= args.items + args.episodes * len(suite.execution.object_splits)
     print(
         f"suite {suite.name}: {', '.join(suite.policies)} x {len(suite.conditions)} conditions, "
-        f"{args.items} items + {args.episodes} episodes a split: {rows_per_run} rows"
+        f"{args.items} items + {args.episodes} episodes a split: {rows} rows; "
+        f"{os.cpu_count()} CPUs, load average {os.getloadavg()[0]:.1f}"
     )
     configs: list[tuple[str, int]] = [("local", 1), ("local", 2)]
     if not args.no_ray:
         configs += [("ray", 1), ("ray", 2)]
     with tempfile.TemporaryDirectory(prefix="s2g-scaling-") as tmp:
         root = Path(tmp)
-        warm, _ = _local(suite, root / "warm-up", 1)  # fills the speech cache
+        warm, _, _ = _run("local", 1, suite, root / "warm-up")  # fills the speech cache
         print(f"warm-up (1 local worker, cold speech cache): {warm:.1f} s")
         times, first = {}, None
         for backend, n in configs:
-            out = root / f"{backend}-{n}"
-            run = _local if backend == "local" else _ray
-            times[backend, n], results = run(suite, out, n)
+            wall, start, results = _run(backend, n, suite, root / f"{backend}-{n}")
+            times[backend, n] = (wall, start)
             first = first or _strip_latency(results)
             same = "same results" if _strip_latency(results) == first else "RESULTS DIFFER"
-            print(f"{backend} x{n}: {times[backend, n]:.1f} s ({same})", flush=True)
-    base = times["local", 1]
-    print("\n| backend | workers (Ray: nodes of 1 CPU) | wall s | rows/s | speed-up vs 1 local |")
-    print("| --- | --- | --- | --- | --- |")
-    for (backend, n), t in times.items():
-        print(f"| {backend} | {n} | {t:.1f} | {rows_per_run / t:.2f} | {base / t:.2f}x |")
+            print(f"{backend} x{n}: {wall:.1f} s, first row at {start:.1f} s ({same})", flush=True)
+    print(f"load average at the end {os.getloadavg()[0]:.1f}")
+    base, base_start = times["local", 1]
+    print(
+        "\n| backend | workers (Ray: nodes of 1 CPU) | wall s | speed-up | first row s "
+        "| rows/s after it | its speed-up |"
+    )
+    print("| --- | --- | --- | --- | --- | --- | --- |")
+    for (backend, n), (wall, start) in times.items():
+        rate, base_rate = rows / (wall - start), rows / (base - base_start)
+        print(
+            f"| {backend} | {n} | {wall:.1f} | {base / wall:.2f}x | {start:.1f} | {rate:.2f} "
+            f"| {rate / base_rate:.2f}x |"
+        )
 
 
 if __name__ == "__main__":

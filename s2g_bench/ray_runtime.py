@@ -10,9 +10,10 @@ second. :func:`run_tasks` runs stateless jobs (``generate``'s shards) as Ray tas
 where their worker was lost; ``evaluate``'s units run on actors that hold loaded policies
 (:mod:`s2g_bench.bench.ray_backend`).
 
-Workers get the driver's ``S2G_*`` and ``MUJOCO_GL`` variables (:func:`runtime_env`), so a
-cluster sees the same project folders and rendering backend; every node must see the paths the
-run names (the dataset, ``S2G_ROOT``), as on a shared file system.
+Workers get the driver's ``S2G_*``, ``MUJOCO_GL`` and OpenMP thread count
+(:func:`runtime_env`), so a cluster sees the same project folders and rendering backend and
+computes the floats a local run computes; every node must see the paths the run names (the
+dataset, ``S2G_ROOT``), as on a shared file system.
 """
 
 from __future__ import annotations
@@ -50,10 +51,19 @@ def require_ray() -> Any:
     return ray
 
 
+def omp_threads() -> str:
+    """``OMP_NUM_THREADS`` as a process of this machine sees it: the variable, or OpenMP's
+    default when it is unset (the CPUs this process may run on)."""
+    return os.environ.get("OMP_NUM_THREADS") or str(len(os.sched_getaffinity(0)))
+
+
 def runtime_env() -> dict[str, Any]:
-    """The driver's ``S2G_*`` and ``MUJOCO_GL`` variables, for every worker."""
+    """The driver's ``S2G_*`` and ``MUJOCO_GL`` variables and its OpenMP thread count, for
+    every worker. Ray starts workers with ``OMP_NUM_THREADS=1``, and Whisper's decoding
+    (CTranslate2) depends on it even at one ASR thread, so without the driver's count a
+    cascade's transcripts could differ from a local run's."""
     keep = {k: v for k, v in os.environ.items() if k.startswith("S2G_") or k == "MUJOCO_GL"}
-    return {"env_vars": keep}
+    return {"env_vars": {**keep, "OMP_NUM_THREADS": omp_threads()}}
 
 
 class _Board:

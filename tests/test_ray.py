@@ -10,6 +10,7 @@ be retried on a new actor and the results must still be the serial run's.
 
 import importlib.util
 import json
+import os
 import sys
 
 import pytest
@@ -191,3 +192,23 @@ def test_a_node_removed_mid_run_costs_only_its_unit(tiny, serial, cluster, tmp_p
         cluster.add_node(num_cpus=1)
     assert removed.is_set()
     assert _strip_latency(results) == _strip_latency(serial)
+
+
+@needs_ray
+def test_workers_get_the_drivers_openmp_threads(cluster, monkeypatch):
+    """Ray starts workers with OMP_NUM_THREADS=1; Whisper's decoding depends on it, so the
+    actors get the driver's count (here: unset, OpenMP's default of this process's CPUs)."""
+    import ray
+
+    from s2g_bench.ray_runtime import omp_threads, runtime_env
+
+    monkeypatch.delenv("OMP_NUM_THREADS", raising=False)
+    monkeypatch.setenv("S2G_TEST_PASSED_ON", "yes")
+
+    def seen():
+        import os
+
+        return os.environ.get("OMP_NUM_THREADS"), os.environ.get("S2G_TEST_PASSED_ON")
+
+    got = ray.get(ray.remote(seen).options(runtime_env=runtime_env()).remote())
+    assert got == (omp_threads(), "yes") and omp_threads() == str(len(os.sched_getaffinity(0)))

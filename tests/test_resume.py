@@ -153,3 +153,18 @@ def test_resume_takes_the_suite_from_the_folder(killed, tmp_path, capsys):
     )
     assert main(["evaluate", "--resume", str(tmp_path / "nothing"), "--quiet"]) == 2
     assert "holds no unfinished run to resume" in capsys.readouterr().err
+
+
+def test_a_run_killed_after_its_last_unit_runs_nothing_again(
+    tiny, uninterrupted, tmp_path, monkeypatch
+):
+    from s2g_bench.bench import evaluate
+
+    out = tmp_path / "run"
+    monkeypatch.setattr(resume.RunFolder, "close", lambda self: None)  # killed before cleanup
+    assert main([*_argv(tiny, out), "--workers", "1", "--quiet"]) == 0
+    (out / "results.json").unlink()
+    monkeypatch.setattr(evaluate, "_run_units", lambda *a: pytest.fail("ran units again"))
+    assert main([*_argv(tiny, out), "--workers", "1", "--quiet"]) == 0
+    results = json.loads((out / "results.json").read_text())
+    assert _strip_latency(results) == _strip_latency(uninterrupted)

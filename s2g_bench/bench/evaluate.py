@@ -207,7 +207,8 @@ def evaluate_suite(
             counts.finish(key, len(unit_rows))
 
         work = (suite, dataset, str(out), list(units.items()), done, counts.report)
-        _run_units(backend, ray_address, workers, specs, work)
+        if units:  # none when a killed run had finished them all
+            _run_units(backend, ray_address, workers, specs, work)
     rows.sort(key=_sort_key(suite))
     results = json_safe(
         {
