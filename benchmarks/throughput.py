@@ -297,7 +297,8 @@ def main() -> None:
         from s2g_bench.bench.runners import Unit, Worker
         from s2g_bench.bench.suites import load_suite
 
-        names = list(dict.fromkeys([*args.policies, "speech2grasp"]))
+        names = [*args.policies, *(["speech2grasp"] if "latency" in sections else [])]
+        names = list(dict.fromkeys(names))
         suite = load_suite(args.suite).override(
             policies=names, reruns=1, items=args.items, batch_size=args.batch_size
         )
