@@ -4,8 +4,8 @@
     .venv/bin/python benchmarks/throughput.py --threads 1 --sections detection --suite quick
     .venv/bin/python benchmarks/throughput.py --out throughput.json
 
-About 4 minutes on a 2-core CPU with the defaults (most of it the Whisper cascade's ASR and the
-students' detection rounds); run it on a quiet machine, every figure is a wall time. Sections:
+About 2 minutes on a quiet 2-core CPU with the defaults (most of it the students' detection
+rounds and the ASRs); run it on a quiet machine, every figure is a wall time. Sections:
 
 * ``stages``: items per second of each stage, each item passed through every stage in turn so
   the stages share the machine's state: speech synthesis (Piper ``joe``, uncached), room
@@ -102,13 +102,14 @@ def stages(args: argparse.Namespace, texts: list[str]) -> list[dict[str, Any]]:
     env = gym.make("S2G-SingleObject-v0", resolution=224, speech=False)
     env.reset(seed=10_000)  # warm-up: GL context, first compile
     images = []
-    for ep in range(args.episodes):
+    n = len(texts)
+    for ep in range(max(n, args.episodes)):  # one scene per command: no image is shared
         obs, info = clock(t, "env reset", env.reset, seed=ep)
         images.append(obs["rgb"])
-        clock(t, "env step", env.step, oracle_action(info))
+        if ep < args.episodes:
+            clock(t, "env step", env.step, oracle_action(info))
     env.close()
-    n = len(texts)
-    images = [images[i % len(images)] for i in range(n)]
+    images = images[:n]
     teacher.text_tokens(texts)
 
     def one(image: np.ndarray, text: str) -> np.ndarray:
@@ -274,7 +275,7 @@ def main() -> None:
     parser.add_argument("--items", type=int, default=32, help="detection test items")
     parser.add_argument("--commands", type=int, default=24, help="commands for the stages")
     parser.add_argument("--asr-clips", type=int, default=8, help="clips each ASR transcribes")
-    parser.add_argument("--episodes", type=int, default=6, help="env resets and steps")
+    parser.add_argument("--episodes", type=int, default=6, help="env steps (grasp attempts)")
     parser.add_argument("--rounds", type=int, default=3)
     parser.add_argument("--batch-size", type=int, default=16)
     parser.add_argument("--out", type=Path, help="write every figure as JSON here")
