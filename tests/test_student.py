@@ -357,6 +357,42 @@ def test_category_vocabulary_says_each_category_with_its_own_parts():
     assert {"ear cup", "lip"} <= heard_parts  # unseen categories' own parts are heard
 
 
+def test_sequence_commands_name_the_paired_target_and_a_second_object():
+    import re
+
+    from s2g_bench.errors import ConfigError
+    from s2g_bench.sim.catalog import load_categories
+    from s2g_bench.student.train import StudentTrainConfig
+    from s2g_bench.student.vocabulary import category_speech, with_sequences
+
+    cats = load_categories()
+    of_phrase = {p.lower(): c.name for c in cats for p in c.phrases}
+    names = [c.name for c in cats]
+    # scenes of three objects: sample i's scene is i // 3
+    samples = [{"target": names[(7 * i) % len(names)], "scene": i // 3} for i in range(300)]
+    refs = category_speech(300, "joe", 3)
+    assert with_sequences(refs, samples, 0.0, 3) == refs
+    seqs = with_sequences(refs, samples, 1.0, 3)
+    assert with_sequences(refs[:50], samples, 1.0, 3) == seqs[:50]  # prefixes keep theirs
+    same_scene = 0
+    for i, r in enumerate(seqs):
+        assert {k: v for k, v in r.items() if k != "text"} == {
+            k: v for k, v in refs[i].items() if k != "text"
+        }
+        m = re.fullmatch(r"(?:grasp|pick up) the (.+?) (?:and )?then the (.+)", r["text"])
+        assert m, r["text"]
+        said = [of_phrase[m.group(1)], of_phrase[m.group(2)]]
+        assert samples[i]["target"] in said and said[0] != said[1]
+        other = said[1] if said[0] == samples[i]["target"] else said[0]
+        mates = {s["target"] for s in samples if s["scene"] == samples[i]["scene"]}
+        same_scene += other in mates
+    assert 0.3 < same_scene / len(seqs) < 0.7  # half a scene mate, half an absent category
+    share = sum(a != b for a, b in zip(with_sequences(refs, samples, 0.25, 3), refs, strict=True))
+    assert 40 < share < 110
+    with pytest.raises(ConfigError, match="sequence_share"):
+        StudentTrainConfig(data="d", out="o", sequence_share=1.5)
+
+
 def test_default_batch_clips_are_the_pre_voices_formula(tiny_setup):
     """With no ``voices`` and no ``speaker_augment`` (every shipped recipe), a batch hears
     exactly what it heard before those options existed: the sample's own clip through

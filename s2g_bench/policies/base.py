@@ -41,11 +41,13 @@ the image, ``step`` and ``seed``; it hands each one :meth:`PolicyInput.visible_t
 ``speech`` (never the text), ``oracle`` policies see everything, the ground truth (``gt_rects``,
 ``gt_parts``, ``target_part``) included, and a ``none`` policy sees the image alone.
 
-Multi-object episodes call ``act`` once per target with ``step`` = 0, 1, ...: ``instruction``
-holds the whole command ("grasp the bear then the bottle"), from which a text policy reads the
-current target's part (:func:`s2g_bench.policies.teacher_policies.sub_command`), and ``speech``
-is the clip of that part alone ("grasp the bottle"), since a waveform cannot be split at
-"then" the way a transcript can.
+Multi-object episodes call ``act`` after each grasp, with ``step`` the number of the command's
+objects held so far, until every named object is held or the attempts run out: ``instruction``
+holds the whole command ("grasp the bear then the bottle"), from which a text policy may read
+the part after ``step`` objects (:func:`s2g_bench.policies.teacher_policies.sub_command`), and
+``speech`` is the one utterance of the whole command at every step, as the paper's robot hears
+it (a suite's ``execution.speech_segments = "oracle"`` hands a clip of one target instead, for
+analysis only).
 """
 
 from __future__ import annotations
@@ -73,14 +75,14 @@ class PolicyInput:
     Attributes:
         image: (H, W, 3) uint8 head-camera RGB (224x224 for the learned policies).
         instruction: The true command text (``text`` and ``oracle`` policies; "" for others).
-        speech: (N,) float32 waveform of the spoken command (of the current target's part in a
-            sequence), or None when no policy of the run listens (``speech`` and ``oracle``
-            policies; None for others).
+        speech: (N,) float32 waveform of the spoken command (the whole command at every step
+            of a sequence), or None when no policy of the run listens (``speech`` and
+            ``oracle`` policies; None for others).
         sample_rate: Rate of ``speech``, Hz.
         gt_rects: (K, 5) ground-truth rectangles of the current target (``oracle`` only).
         gt_parts: Part name of each ``gt_rects`` row.
         target_part: The part the command names, "" for none (``oracle`` only).
-        step: Index of the current target in a sequence command (0 for one target).
+        step: Objects of a sequence command held so far (0 for one target).
         seed: Seed for the policy's own randomness for this grasp, fixed by the evaluator from
             (suite seed, re-run, item), so results do not depend on the order of calls.
     """

@@ -1,15 +1,16 @@
 """Policies by name: each is a folder whose ``card.json`` names its loader, ``"module:function"``.
 
-=======================  ======================================================================
-``text-oracle``          the teacher on the true text (no speech at all)
-``whisper-cascade``      Whisper tiny.en transcribes, the teacher grasps on the transcript
-``pocketsphinx-cascade`` pocketsphinx (grammar of the commands) transcribes, then the teacher
-``speech2grasp``         the speech student (frozen Whisper encoder, projector, DWT front end)
-``speech2grasp-nodwt``   the student without the DWT front end
-``speech2grasp-50/-75``  students trained on 50% / 75% of the speech samples (data-size ablation)
-``gt-oracle``            a ground-truth rectangle of the target (perfect perception)
-``random``               a seeded random rectangle inside the image
-=======================  ======================================================================
+========================  =====================================================================
+``text-oracle``           the teacher on the true text (no speech at all)
+``whisper-cascade``       Whisper tiny.en transcribes (30 s padding, beam 5), the teacher grasps
+``whisper-fast-cascade``  Whisper tiny.en on the clip's length, greedy (an efficient Whisper)
+``pocketsphinx-cascade``  pocketsphinx (grammar of the commands) transcribes, then the teacher
+``speech2grasp``          the speech student (frozen Whisper encoder, projector, DWT front end)
+``speech2grasp-nodwt``    the student without the DWT front end
+``speech2grasp-50/-75``   students trained on 50% / 75% of the speech samples (data-size ablation)
+``gt-oracle``             a ground-truth rectangle of the target (perfect perception)
+``random``                a seeded random rectangle inside the image
+========================  =====================================================================
 
 The folder is found in one of three places, and loaded the same way from each:
 

@@ -45,7 +45,7 @@ from s2g_bench.seeding import stable_seed
 from s2g_bench.student.kd import TeacherTargets, kd_lambda, kd_loss, teacher_cls_table
 from s2g_bench.student.model import Student, StudentConfig, speech_tokens
 from s2g_bench.student.speech_data import augmented, drawn_voice, ensure_speech, sample_speech
-from s2g_bench.student.vocabulary import category_speech
+from s2g_bench.student.vocabulary import category_speech, with_sequences
 from s2g_bench.train.checkpoint import (
     latest_checkpoint,
     load_checkpoint,
@@ -85,6 +85,8 @@ class StudentTrainConfig:
             heard in, one drawn per sample; empty: each sample's own voice (``joe``).
         speaker_augment: Probability that a training clip goes through a speaker augmentation
             (tempo, pitch, formants, VTLP, tilt, microphone, codec; 0: off).
+        sequence_share: Share of the KD-only commands said as a two-name sequence naming the
+            paired image's target (:func:`~s2g_bench.student.vocabulary.with_sequences`; 0: off).
         seed: Initialisation, batch-order and augmentation seed.
         threads: torch CPU threads.
         val_limit: Val samples scored after each epoch (clean speech).
@@ -111,6 +113,7 @@ class StudentTrainConfig:
     val_limit: int = 300
     voices: tuple[str, ...] = ()
     speaker_augment: float = 0.0
+    sequence_share: float = 0.0
 
     def __post_init__(self) -> None:
         if self.epochs < 1 or self.speech_samples < 1:
@@ -125,6 +128,8 @@ class StudentTrainConfig:
             raise ConfigError(f"kd_hold must be in [0, 1], got {self.kd_hold}")
         if not 0.0 <= self.speaker_augment <= 1.0:
             raise ConfigError(f"speaker_augment must be in [0, 1], got {self.speaker_augment}")
+        if not 0.0 <= self.sequence_share <= 1.0:
+            raise ConfigError(f"sequence_share must be in [0, 1], got {self.sequence_share}")
         if isinstance(self.voices, str):
             raise ConfigError(f"voices must be a list of names or sets, got {self.voices!r}")
         if self.voices:
@@ -145,14 +150,16 @@ class StudentTrainConfig:
         return int(round(self.vocabulary_share * self.speech_samples))
 
     def to_json(self) -> dict[str, Any]:
-        """The config as JSON; ``voices`` and ``speaker_augment`` only when set, so the shipped
-        cards' and checkpoints' configs read as they were written."""
+        """The config as JSON; ``voices``, ``speaker_augment`` and ``sequence_share`` only when
+        set, so the shipped cards' and checkpoints' configs read as they were written."""
         d = asdict(self)
         d["model"] = self.model.to_json()
         if not self.voices:
             del d["voices"]
         if not self.speaker_augment:
             del d["speaker_augment"]
+        if not self.sequence_share:
+            del d["sequence_share"]
         return d
 
     @classmethod
@@ -308,9 +315,12 @@ def train_student(cfg: StudentTrainConfig, progress: bool = True, device: str = 
     val = GraspDataset(cfg.data, "val", crop, scale, cfg.val_limit)
     voice = train.samples[0]["speech"]["voice"]
     vocab = category_speech(cfg.vocabulary_samples, voice, cfg.seed)
+    vocab = with_sequences(vocab, train.samples, cfg.sequence_share, cfg.seed)
     vocab_texts = [v["text"] for v in vocab]
-    ensure_speech(train.samples + val.samples + [{"speech": v} for v in vocab], progress=progress)
-    if cfg.voices:  # each sample's clip in its drawn voice too (val stays in its own)
+    if not cfg.voices:
+        ensure_speech(train.samples + [{"speech": v} for v in vocab], progress=progress)
+    ensure_speech(val.samples, progress=progress)  # val stays in its own voice
+    if cfg.voices:  # each sample's clip in its drawn voice instead
         drawn = [drawn_voice(cfg.heard_voices, cfg.seed, "item", i) for i in range(len(train))]
         drawn += [
             drawn_voice(cfg.heard_voices, cfg.seed, "vocabulary", i) for i in range(len(vocab))

@@ -15,6 +15,10 @@ models learnt them in pretraining (the pocketsphinx cascade's grammar lists them
 Command ``i`` is drawn from ``stable_seed("categories", seed, i)`` alone, so the first N of a
 longer list are the N of a shorter one (the data-size ablation takes prefixes). Other
 vocabularies that were tried (an LVIS-like list of other objects): ``docs/experiments/students.md``.
+
+:func:`with_sequences` turns a share of them into the multi-object task's two-name commands
+("grasp the mug then the kettle"), so a student also learns to read a whole sequence from the
+teacher, which reads it from its text.
 """
 
 from __future__ import annotations
@@ -63,4 +67,58 @@ def category_speech(
         else:
             text = _object_command(rng, name)
         out.append(_reference(text, voice, s))
+    return out
+
+
+def _phrase(rng: np.random.Generator, cat: Category) -> str:
+    return cat.phrases[int(rng.integers(len(cat.phrases)))].lower()
+
+
+def with_sequences(
+    refs: Sequence[dict],
+    samples: Sequence[dict],
+    share: float,
+    seed: int = 0,
+    categories: Sequence[Category] | None = None,
+) -> list[dict]:
+    """``refs`` with about ``share`` of them replaced by two-name sequence commands.
+
+    Command ``i`` goes with train sample ``i``'s image, so its sequence names that sample's
+    target and a second object: half the time another object of the same scene (both on the
+    table, as at a sequence's first step), otherwise a category that is not in the scene (one
+    already grasped, as at its last step); the two are said in either order, in a ``train``
+    sequence template. Each choice is drawn from ``stable_seed("sequence", seed, i)`` alone, so
+    ``share=0`` returns ``refs`` unchanged and a prefix of ``refs`` keeps its sequences.
+
+    Args:
+        refs: Speech references from :func:`category_speech`; ``len(refs) <= len(samples)``.
+        samples: The train split's samples (``target`` a category name, ``scene`` an index).
+        share: Probability in [0, 1] that a command becomes a sequence.
+        seed: The run's seed.
+        categories: The categories (default: the benchmark's).
+    """
+    cats = list(categories or load_categories())
+    by_name = {c.name: c for c in cats}
+    in_scene: dict[int, set[str]] = {}
+    for s in samples:
+        in_scene.setdefault(int(s["scene"]), set()).add(s["target"])
+    group = TEMPLATES["train"]["sequence"]
+    out = []
+    for i, ref in enumerate(refs):
+        rng = np.random.default_rng(stable_seed("sequence", seed, i))
+        if not rng.random() < share:
+            out.append(dict(ref))
+            continue
+        target = samples[i]["target"]
+        present = sorted(in_scene[int(samples[i]["scene"])] - {target})
+        if present and rng.random() < 0.5:
+            other = by_name[present[int(rng.integers(len(present)))]]
+        else:
+            absent = [c for c in cats if c.name not in in_scene[int(samples[i]["scene"])]]
+            other = absent[int(rng.integers(len(absent)))]
+        names = [_phrase(rng, by_name[target]), _phrase(rng, other)]
+        if rng.random() < 0.5:
+            names.reverse()
+        template = group[int(rng.integers(len(group)))]
+        out.append({**ref, "text": template.format(obj=names[0], obj2=names[1])})
     return out
