@@ -144,12 +144,17 @@ def add_subcommands(sub: argparse._SubParsersAction) -> None:
         help="record the first N execution episodes of each policy to Rerun",
     )
     p.add_argument("--seed", type=seed_int, default=None, help="replace the suite's seed")
-    p.add_argument("--items", type=positive_int, default=None, help="replace detection.items")
+    p.add_argument(
+        "--items",
+        type=nonnegative_int,
+        default=None,
+        help="replace detection.items (0: no detection)",
+    )
     p.add_argument(
         "--episodes",
-        type=positive_int,
+        type=nonnegative_int,
         default=None,
-        help="replace execution.episodes (per object split)",
+        help="replace execution.episodes (per object split; 0: no execution)",
     )
     p.add_argument(
         "--batch-size",
