@@ -15,6 +15,7 @@ from s2g_bench.cli import main
 from s2g_bench.errors import ConfigError, S2GError, UnknownObjectError
 from s2g_bench.policies import registry
 from s2g_bench.speech.voices import resolve_voices
+from tests.results_compare import without_latencies
 
 TINY = {
     "name": "tiny",
@@ -28,14 +29,6 @@ TINY = {
     "detection": {"items": 4},
     "execution": {"episodes": 1, "resolution": 96},
 }
-
-
-def _strip_latency(x):
-    if isinstance(x, dict):
-        return {k: _strip_latency(v) for k, v in x.items() if "latency" not in k}
-    if isinstance(x, list):
-        return [_strip_latency(v) for v in x]
-    return x
 
 
 @pytest.fixture(scope="module")
@@ -174,7 +167,7 @@ def test_rerun_std_is_zero_only_when_the_reruns_agree():
 
 def test_same_seed_same_results(serial_run, tmp_path):
     again = evaluate_suite(parse_suite(TINY), tmp_path, workers=1, progress=False)
-    assert _strip_latency(again) == _strip_latency(serial_run[1])
+    assert without_latencies(again) == without_latencies(serial_run[1])
     other = evaluate_suite(parse_suite({**TINY, "seed": 4}), tmp_path, workers=1, progress=False)
     rect = [r["rect"] for r in other["per_episode"] if r["policy"] == "random"]
     assert rect != [r["rect"] for r in serial_run[1]["per_episode"] if r["policy"] == "random"]
@@ -182,7 +175,7 @@ def test_same_seed_same_results(serial_run, tmp_path):
 
 def test_parallel_equals_serial(serial_run, tmp_path):
     parallel = evaluate_suite(parse_suite(TINY), tmp_path, workers=2, progress=False)
-    assert _strip_latency(parallel) == _strip_latency(serial_run[1])
+    assert without_latencies(parallel) == without_latencies(serial_run[1])
 
 
 def test_unavailable_policy_fails_before_any_work(tmp_path, monkeypatch):

@@ -178,6 +178,7 @@ def test_humanoid_suite_is_the_real_robot_table():
     assert set(suite.policies) == {
         "speech2grasp",
         "speech2grasp-nodwt",
+        "speech2grasp-voices",  # the student that reads two-name commands
         "whisper-cascade",
         "whisper-fast-cascade",
         "pocketsphinx-cascade",

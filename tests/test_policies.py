@@ -136,7 +136,13 @@ def test_text_oracle_and_a_cascade_share_the_interface():
         cascade.act(PolicyInput(_image(), "no speech"))
 
 
-STUDENTS = ("speech2grasp", "speech2grasp-nodwt", "speech2grasp-75", "speech2grasp-50")
+STUDENTS = (
+    "speech2grasp",
+    "speech2grasp-nodwt",
+    "speech2grasp-75",
+    "speech2grasp-50",
+    "speech2grasp-voices",
+)
 
 
 @pytest.mark.parametrize("name", STUDENTS)

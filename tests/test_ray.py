@@ -24,19 +24,12 @@ from s2g_bench.policies import registry
 from s2g_bench.progress import Counts
 from s2g_bench.ray_runtime import MissingExtraError
 from tests.fragile_policy import write_fragile
+from tests.results_compare import without_latencies
 
 needs_ray = pytest.mark.skipif(
     importlib.util.find_spec("ray") is None,
     reason="Ray is not installed (the optional extra: pip install -e '.[ray]')",
 )
-
-
-def _strip_latency(x):
-    if isinstance(x, dict):
-        return {k: _strip_latency(v) for k, v in x.items() if "latency" not in k}
-    if isinstance(x, list):
-        return [_strip_latency(v) for v in x]
-    return x
 
 
 @pytest.fixture(scope="module")
@@ -83,7 +76,7 @@ def test_two_nodes_equal_serial_with_an_actor_killed_mid_unit(
         suite, out, workers=2, progress=False, backend="ray", ray_address=cluster.address
     )
     assert marker.exists()  # an actor's process was killed in its first unit
-    assert _strip_latency(results) == _strip_latency(serial)
+    assert without_latencies(results) == without_latencies(serial)
     assert json.loads((out / "results.json").read_text()) == results
     assert "backend ray" in (out / "report.md").read_text()
 
@@ -191,7 +184,7 @@ def test_a_node_removed_mid_run_costs_only_its_unit(tiny, serial, cluster, tmp_p
         thread.join()
         cluster.add_node(num_cpus=1)
     assert removed.is_set()
-    assert _strip_latency(results) == _strip_latency(serial)
+    assert without_latencies(results) == without_latencies(serial)
 
 
 @needs_ray

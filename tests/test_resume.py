@@ -23,17 +23,10 @@ from s2g_bench.bench.runners import Unit
 from s2g_bench.cli import main
 from s2g_bench.policies import registry
 from tests.fragile_policy import write_fragile
+from tests.results_compare import without_latencies
 
 CLI = "import sys; from s2g_bench.cli import main; sys.exit(main(sys.argv[1:]))"
 KILLED_AFTER_UNITS = 5  # 4 execution units of 2 calls, 1 detection unit of 4, after the warm-up
-
-
-def _strip_latency(x):
-    if isinstance(x, dict):
-        return {k: _strip_latency(v) for k, v in x.items() if "latency" not in k}
-    if isinstance(x, list):
-        return [_strip_latency(v) for v in x]
-    return x
 
 
 @pytest.fixture(scope="module")
@@ -106,7 +99,7 @@ def test_the_same_command_resumes_to_the_uninterrupted_results(
     out = _copy(killed, tmp_path)
     assert main([*_argv(tiny, out), "--workers", "1", "--quiet"]) == 0
     results = json.loads((out / "results.json").read_text())
-    assert _strip_latency(results) == _strip_latency(uninterrupted)
+    assert without_latencies(results) == without_latencies(uninterrupted)
     assert f"resumed {KILLED_AFTER_UNITS} units read back" in (out / "report.md").read_text()
     assert not (out / "units").exists()
 
@@ -115,7 +108,7 @@ def test_resume_dir_with_two_workers(killed, uninterrupted, tmp_path, capsys):
     out = _copy(killed, tmp_path)
     assert main(["evaluate", "--resume", str(out), "--workers", "2", "--quiet"]) == 0
     results = json.loads((out / "results.json").read_text())
-    assert _strip_latency(results) == _strip_latency(uninterrupted)
+    assert without_latencies(results) == without_latencies(uninterrupted)
     assert f"wrote {out / 'results.json'}" in capsys.readouterr().out
 
 
@@ -167,4 +160,4 @@ def test_a_run_killed_after_its_last_unit_runs_nothing_again(
     monkeypatch.setattr(evaluate, "_run_units", lambda *a: pytest.fail("ran units again"))
     assert main([*_argv(tiny, out), "--workers", "1", "--quiet"]) == 0
     results = json.loads((out / "results.json").read_text())
-    assert _strip_latency(results) == _strip_latency(uninterrupted)
+    assert without_latencies(results) == without_latencies(uninterrupted)

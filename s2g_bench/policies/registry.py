@@ -8,6 +8,7 @@
 ``speech2grasp``          the speech student (frozen Whisper encoder, projector, DWT front end)
 ``speech2grasp-nodwt``    the student without the DWT front end
 ``speech2grasp-50/-75``   students trained on 50% / 75% of the speech samples (data-size ablation)
+``speech2grasp-voices``   the student trained on twelve voices and two-name commands (issue 55)
 ``gt-oracle``             a ground-truth rectangle of the target (perfect perception)
 ``random``                a seeded random rectangle inside the image
 ========================  =====================================================================

@@ -16,6 +16,23 @@ def render_readme(card: dict[str, Any]) -> str:
     return student_readme(card) if card.get("kind") == "student" else teacher_readme(card)
 
 
+def _heard(t: dict[str, Any]) -> str:
+    """Which voices a student's training clips are in."""
+    if not t.get("voices"):
+        return "training voice `joe`"
+    return "each command in one voice drawn from " + ", ".join(f"`{v}`" for v in t["voices"])
+
+
+def _speaker_augment(t: dict[str, Any]) -> str:
+    p = t.get("speaker_augment", 0)
+    return f"{p:.0%} through a speaker augmentation, " if p else ""
+
+
+def _sequences(t: dict[str, Any]) -> str:
+    p = t.get("sequence_share", 0)
+    return f" ({p:.0%} of them two-name sequences)" if p else ""
+
+
 def _recipe(card: dict[str, Any]) -> str:
     """The sentence naming the card's recipe (``recipes/<name>.toml``), its hash and overrides."""
     recipe = card.get("recipe")
@@ -170,10 +187,11 @@ def student_readme(card: dict[str, Any]) -> str:
         f"{card['trained_parameters']:,} trained parameters, stored in `model.safetensors`.",
         "",
         "## Training",
-        f"{card['speech_samples']} speech samples (the first of the train split, training voice "
-        f"`joe`, augmented on the fly: speed in 1 +- {t.get('speed_perturb', 0)}, "
-        f"{t['p_clean']:.0%} left clean) and {card.get('vocabulary_samples', 0)} KD-only "
-        f"commands over the benchmark's category names, {t['epochs']} epochs, "
+        f"{card['speech_samples']} speech samples (the first of the train split, "
+        f"{_heard(t)}, augmented on the fly: speed in 1 +- {t.get('speed_perturb', 0)}, "
+        f"{_speaker_augment(t)}{t['p_clean']:.0%} left clean) and "
+        f"{card.get('vocabulary_samples', 0)} KD-only commands over the benchmark's category "
+        f"names{_sequences(t)}, {t['epochs']} epochs, "
         f"batch {t['batch_size']}, AdamW lr {t['lr']} (first stages x{t['stage_lr_scale']}), lambda_KD {t['kd_weight']} held for "
         f"{t['kd_hold']:.0%} of the steps then linearly to 0, "
         f"seed {t['seed']}, {t['threads']} CPU thread(s). {_recipe(card)}",

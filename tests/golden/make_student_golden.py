@@ -13,7 +13,13 @@ from safetensors.torch import save_file
 from s2g_bench.paths import policies_dir
 from s2g_bench.student.policy import load_student
 
-STUDENTS = ("speech2grasp", "speech2grasp-nodwt", "speech2grasp-75", "speech2grasp-50")
+STUDENTS = (
+    "speech2grasp",
+    "speech2grasp-nodwt",
+    "speech2grasp-75",
+    "speech2grasp-50",
+    "speech2grasp-voices",
+)
 
 
 def fixed_inputs(k_utter: int) -> tuple[torch.Tensor, torch.Tensor]:
