@@ -17,6 +17,7 @@ from s2g_bench.policies import (
     registry,
 )
 from s2g_bench.policies.teacher_policies import TeacherPolicy, sub_command
+from tests.golden.make_student_golden import STUDENTS
 
 SHIPPED = ("text-oracle", "whisper-cascade", "pocketsphinx-cascade", "gt-oracle", "random")
 ISSUE_NAMES = (*SHIPPED, "speech2grasp", "speech2grasp-nodwt")
@@ -134,15 +135,6 @@ def test_text_oracle_and_a_cascade_share_the_interface():
     assert asr.calls == 1  # the same clip is transcribed once
     with pytest.raises(ConfigError, match="speech"):
         cascade.act(PolicyInput(_image(), "no speech"))
-
-
-STUDENTS = (
-    "speech2grasp",
-    "speech2grasp-nodwt",
-    "speech2grasp-75",
-    "speech2grasp-50",
-    "speech2grasp-voices",
-)
 
 
 @pytest.mark.parametrize("name", STUDENTS)
