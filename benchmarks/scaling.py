@@ -19,15 +19,14 @@ at least 1.7x as fast as 1.
 from __future__ import annotations
 
 import argparse
-import json
-import multiprocessing
 import os
 import tempfile
-import time
 from pathlib import Path
 from typing import Any
 
-from s2g_bench.bench.suites import Suite, load_suite
+from timed_run import timed_evaluate
+
+from s2g_bench.bench.suites import load_suite
 
 
 def _strip_latency(x: Any) -> Any:
@@ -36,54 +35,6 @@ def _strip_latency(x: Any) -> Any:
     if isinstance(x, list):
         return [_strip_latency(v) for v in x]
     return x
-
-
-def _child(backend: str, n: int, suite: Suite, out: str, answer: Any) -> None:
-    """One configuration, in a fresh process: (wall s, first row s) to ``answer``."""
-    from s2g_bench.bench import evaluate
-    from s2g_bench.progress import Counts
-
-    first: list[float] = []
-
-    class TimedCounts(Counts):
-        def __init__(self, update: Any) -> None:
-            def timed(k: int) -> None:
-                if not first and k > 0:
-                    first.append(time.perf_counter())
-                update(k)
-
-            super().__init__(timed)
-
-    evaluate.Counts = TimedCounts  # type: ignore[misc]
-    cluster = None
-    if backend == "ray":
-        import ray
-        from ray.cluster_utils import Cluster
-
-        cluster = Cluster(
-            initialize_head=True, head_node_args={"num_cpus": 1, "include_dashboard": False}
-        )
-        for _ in range(n - 1):
-            cluster.add_node(num_cpus=1)
-        ray.init(address=cluster.address, logging_level="WARNING")
-    try:
-        t0 = time.perf_counter()
-        evaluate.evaluate_suite(suite, out, workers=n, progress=False, backend=backend)
-        answer.put((time.perf_counter() - t0, first[0] - t0))
-    finally:
-        if cluster is not None:
-            ray.shutdown()
-            cluster.shutdown()
-
-
-def _run(backend: str, n: int, suite: Suite, out: Path) -> tuple[float, float, dict]:
-    ctx = multiprocessing.get_context("spawn")
-    answer = ctx.Queue()
-    child = ctx.Process(target=_child, args=(backend, n, suite, str(out), answer))
-    child.start()
-    wall, start = answer.get()
-    child.join()
-    return wall, start, json.loads((out / "results.json").read_text())
 
 
 def main() -> None:
@@ -111,11 +62,11 @@ def main() -> None:
         configs += [("ray", 1), ("ray", 2)]
     with tempfile.TemporaryDirectory(prefix="s2g-scaling-") as tmp:
         root = Path(tmp)
-        warm, _, _ = _run("local", 1, suite, root / "warm-up")  # fills the speech cache
+        warm, _, _ = timed_evaluate("local", 1, suite, root / "warm-up")  # fills the speech cache
         print(f"warm-up (1 local worker, cold speech cache): {warm:.1f} s")
         times, first = {}, None
         for backend, n in configs:
-            wall, start, results = _run(backend, n, suite, root / f"{backend}-{n}")
+            wall, start, results = timed_evaluate(backend, n, suite, root / f"{backend}-{n}")
             times[backend, n] = (wall, start)
             first = first or _strip_latency(results)
             same = "same results" if _strip_latency(results) == first else "RESULTS DIFFER"
