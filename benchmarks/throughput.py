@@ -21,8 +21,8 @@ rounds and the ASRs); run it on a quiet machine, every figure is a wall time. Se
   (every condition of a few items a call), in ``--rounds`` rounds that alternate which path goes
   first, caches emptied before each; with the S / U / H of both and their largest rectangle
   difference.
-* ``scaling``: throughput against workers and Ray actors: not measured here yet
-  (:func:`scaling`, for the backend's owner to fill).
+
+How a suite scales with workers and Ray nodes is ``benchmarks/scaling.py``'s.
 """
 
 from __future__ import annotations
@@ -38,7 +38,13 @@ from typing import Any
 import numpy as np
 import torch
 
-STUDENTS = ("speech2grasp", "speech2grasp-nodwt", "speech2grasp-75", "speech2grasp-50")
+STUDENTS = (
+    "speech2grasp",
+    "speech2grasp-nodwt",
+    "speech2grasp-75",
+    "speech2grasp-50",
+    "speech2grasp-voices",
+)
 
 
 def timed(fn: Callable[..., Any], *args: Any, **kwargs: Any) -> tuple[Any, float]:
@@ -260,16 +266,10 @@ def detection(args: argparse.Namespace, worker: Any, pairs: list[tuple[int, Any]
     return rows
 
 
-def scaling(args: argparse.Namespace) -> list[dict[str, Any]]:
-    """Throughput against the number of workers and Ray actors (issue 52, the backend's part):
-    not measured by this script yet; rows of ``{"backend", "workers", "items_per_s"}`` go here."""
-    return []
-
-
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--threads", type=int, default=2, help="torch (and ASR) threads")
-    parser.add_argument("--sections", default="stages,latency,detection,scaling")
+    parser.add_argument("--sections", default="stages,latency,detection")
     parser.add_argument("--suite", default="paper", help="whose conditions detection uses")
     parser.add_argument("--policies", nargs="+", default=["text-oracle", *STUDENTS])
     parser.add_argument("--items", type=int, default=32, help="detection test items")
@@ -312,8 +312,6 @@ def main() -> None:
         if "detection" in sections:
             worker.policies = [p for p in worker.policies if p.name in args.policies]
             result["detection"] = detection(args, worker, pairs)
-    if "scaling" in sections:
-        result["scaling"] = scaling(args)
     result["wall_s"] = round(time.perf_counter() - started, 1)
     print(f"\nwall time {result['wall_s']} s")
     if args.out:
