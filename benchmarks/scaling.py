@@ -2,6 +2,9 @@
 
     python benchmarks/scaling.py                        # quick, 32 items, 2 episodes a split
     python benchmarks/scaling.py --items 8 --episodes 1 --policies gt-oracle text-oracle
+    python benchmarks/scaling.py --suite humanoid --items 0 --episodes 25 --reruns 1 --no-ray \
+        --policies gt-oracle text-oracle whisper-cascade whisper-fast-cascade \
+        pocketsphinx-cascade speech2grasp speech2grasp-nodwt speech2grasp-voices
 
 Every configuration runs the same suite, one after the other in one run, after an untimed run
 that fills the speech cache (so that none of them pays for synthesis the others get free).
@@ -45,10 +48,11 @@ def main() -> None:
     parser.add_argument(
         "--policies", nargs="+", default=["gt-oracle", "text-oracle", "whisper-cascade"]
     )
+    parser.add_argument("--reruns", type=int, help="re-runs (default: the suite's)")
     parser.add_argument("--no-ray", action="store_true", help="local workers only")
     args = parser.parse_args()
     suite = load_suite(args.suite).override(
-        items=args.items, episodes=args.episodes, policies=args.policies
+        items=args.items, episodes=args.episodes, policies=args.policies, reruns=args.reruns
     )
     rows = len(suite.conditions) * len(suite.policies) * suite.reruns
     rows *= args.items + args.episodes * len(suite.execution.object_splits)
