@@ -38,13 +38,16 @@ from typing import Any
 import numpy as np
 import torch
 
-STUDENTS = (
-    "speech2grasp",
-    "speech2grasp-nodwt",
-    "speech2grasp-75",
-    "speech2grasp-50",
-    "speech2grasp-voices",
-)
+
+def shipped_students() -> list[str]:
+    """The shipped policies whose card says ``kind = "student"``."""
+    from s2g_bench.policies.registry import known_policies, policy_origin, read_card
+
+    return [
+        name
+        for name in known_policies()
+        if policy_origin(name) == "shipped" and read_card(name).get("kind") == "student"
+    ]
 
 
 def timed(fn: Callable[..., Any], *args: Any, **kwargs: Any) -> tuple[Any, float]:
@@ -271,7 +274,7 @@ def main() -> None:
     parser.add_argument("--threads", type=int, default=2, help="torch (and ASR) threads")
     parser.add_argument("--sections", default="stages,latency,detection")
     parser.add_argument("--suite", default="paper", help="whose conditions detection uses")
-    parser.add_argument("--policies", nargs="+", default=["text-oracle", *STUDENTS])
+    parser.add_argument("--policies", nargs="+", default=["text-oracle", *shipped_students()])
     parser.add_argument("--items", type=int, default=32, help="detection test items")
     parser.add_argument("--commands", type=int, default=24, help="commands for the stages")
     parser.add_argument("--asr-clips", type=int, default=8, help="clips each ASR transcribes")
