@@ -42,6 +42,12 @@ def main() -> None:
         if r["metric"] == "execution":
             success[r["condition"], r["policy"]][r["rerun"], r["item"]] = r["success"]
     cells = list(dict.fromkeys(c for c, _ in success))
+    named = {p for _, p in success}
+    for name in [args.policy, *args.against]:
+        if name not in named:
+            parser.error(
+                f"policy {name!r} has no execution rows in {args.results}; it has {sorted(named)}"
+            )
     print(f"| cell | {' | '.join(f'{args.policy} - {o}' for o in args.against)} |")
     print(f"| --- |{' --- |' * len(args.against)}")
     for cell in cells:
