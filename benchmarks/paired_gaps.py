@@ -1,6 +1,6 @@
 """Paired success gaps between policies in an execution run, cell by cell.
 
-    python benchmarks/paired_gaps.py out/humanoid-100/results.json
+    python benchmarks/paired_gaps.py out/humanoid-2/results.json
     python benchmarks/paired_gaps.py out/humanoid/results.json --policy speech2grasp-voices
 
 Every policy of a suite meets the same scenes and clips in a cell, so two policies' success
